@@ -1,0 +1,9 @@
+"""The injnet component library: one module per physical family.
+
+Importing this package registers every component type and fluid model; ``injnet
+list-components`` prints the catalogue generated from their declarations.
+"""
+
+from . import electrical, fluids, hydraulic, mechanical, sources
+
+__all__ = ["electrical", "fluids", "hydraulic", "mechanical", "sources"]

@@ -1,0 +1,102 @@
+"""Electrical components: ground, resistor, capacitor, voltage and current sources.
+
+Pins carry potential V [V] and current i [A], positive into the component. Two-pin elements
+share ``_TwoPin``: u = V_p - V_n, and the current i flows from p through the element to n.
+"""
+
+from __future__ import annotations
+
+from injnet.core.component import Component
+from injnet.core.declarations import Parameter, State, Variable
+from injnet.core.ports import Pin
+
+
+class Ground(Component):
+    """Reference potential V = 0; takes whatever current the circuit returns.
+
+    Parameters: none. Ports: pin (electrical).
+    """
+
+    type_name = "ground"
+    pin = Pin("at 0 V")
+
+    def equations(self, s):
+        s.pin.V = 0
+
+
+class _TwoPin(Component):
+    p = Pin("positive pin (current enters here)")
+    n = Pin("negative pin")
+    u = Variable("V", "voltage V_p - V_n", nominal=10.0)
+    i = Variable("A", "current from p through the element to n", nominal=1.0)
+
+    def pins(self, s) -> None:
+        s.u = s.p.V - s.n.V
+        s.p.i = s.i
+        s.n.i = -s.i
+
+
+class Resistor(_TwoPin):
+    """Ohmic resistor: u = R i.
+
+    Parameters: R [Ohm] resistance. Ports: p, n (electrical). Variables: u [V], i [A].
+    """
+
+    type_name = "resistor"
+    R = Parameter("ohm", "resistance", min=0, exclusive_min=True)
+
+    def equations(self, s):
+        self.pins(s)
+        s.i = (s.p.V - s.n.V) / s.R
+
+
+class Capacitor(_TwoPin):
+    """Ideal capacitor: C du/dt = i.
+
+    Parameters: C [F] capacitance, u0 [V] initial voltage. Ports: p, n (electrical).
+    State: u [V] voltage. Variables: i [A].
+    """
+
+    type_name = "capacitor"
+    C = Parameter("F", "capacitance", min=0, exclusive_min=True)
+    u0 = Parameter("V", "initial voltage", default=0.0)
+    u = State("V", "voltage V_p - V_n", nominal=10.0, start="u0")
+
+    def equations(self, s):
+        s.p.i = s.i
+        s.n.i = -s.i
+        s.residual(s.p.V - s.n.V - s.u)
+        s.der.u = s.i / s.C
+
+
+class VoltageSource(_TwoPin):
+    """Imposed voltage u = V_p - V_n (constant or time table, e.g. a driver's supply).
+
+    Parameters: V [V] voltage (constant or time table). Ports: p, n (electrical).
+    Variables: u [V], i [A] (negative when the source delivers power).
+    """
+
+    type_name = "voltage_source"
+    V = Parameter("V", "voltage V_p - V_n (constant or time table)", table=True)
+
+    def equations(self, s):
+        s.u = s.p.V - s.n.V
+        s.p.i = s.i
+        s.n.i = -s.i
+        s.residual(s.p.V - s.n.V - s.V)
+
+
+class CurrentSource(_TwoPin):
+    """Imposed current i from p through the source to n (constant or time table).
+
+    Parameters: I [A] current (constant or time table). Ports: p, n (electrical).
+    Variables: u [V], i [A].
+    """
+
+    type_name = "current_source"
+    I = Parameter("A", "current through the source, p -> n (constant or time table)",  # noqa: E741
+                  table=True)
+
+    def equations(self, s):
+        self.pins(s)
+        s.i = s.I

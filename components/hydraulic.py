@@ -1,0 +1,242 @@
+"""Hydraulic components: chamber, turbulent orifice, laminar leak, fluid piston.
+
+Ports carry pressure p [Pa] and mass flow mdot [kg/s], positive into the component.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+from injnet.core.component import Component
+from injnet.core.declarations import Parameter, State, Variable
+from injnet.core.errors import CircuitError
+from injnet.core.ports import Flange, HydraulicPort
+
+
+class Chamber(Component):
+    """Fluid volume with compressibility, mass-conserving (D1 in mass form).
+
+    d(rho V)/dt = sum of mdot into the node. The storage belongs to the node: chambers joined on
+    one node merge into one volume, and a piston on the node adds its swept volume (P5), so
+    capacitance and stored mass are right when the piston moves.
+
+    Parameters: volume [m^3] volume at rest (without pistons), p0 [Pa] initial pressure.
+    Ports: port (hydraulic).
+    Variables: p [Pa] pressure, m [kg] fluid mass in this chamber's own volume.
+    """
+
+    type_name = "chamber"
+    port = HydraulicPort("the chamber's node")
+    volume = Parameter("m^3", "fluid volume", min=0, exclusive_min=True)
+    p0 = Parameter("Pa", "initial pressure", default=1e5, min=0)
+    p = Variable("Pa", "pressure", nominal=1e7)
+    m = Variable("kg", "fluid mass in this chamber's volume", nominal=1e-6)
+
+    def equations(self, s):
+        s.store(s.port, volume=s.volume, p0=s.p0)
+        s.p = s.port.p
+        s.m = s.fluid.rho_storage(s.port.p) * s.volume
+
+
+def _signed_sqrt(dp: ca.SX, dp_lin: ca.SX) -> ca.SX:
+    """sign(dp) sqrt(|dp|), replaced inside |dp| < dp_lin by the odd cubic that meets it with
+    equal value and slope, so the flow is C1 with a finite slope through dp = 0."""
+    inner = dp / ca.sqrt(dp_lin) * (1.25 - 0.25 * (dp / dp_lin) ** 2)
+    outer = ca.sign(dp) * ca.sqrt(ca.fmax(ca.fabs(dp), dp_lin))
+    return ca.if_else(ca.fabs(dp) < dp_lin, inner, outer)
+
+
+class Orifice(Component):
+    """Turbulent orifice, n equal holes, flow from a to b (D4).
+
+    mdot = mu A sqrt(2 rho |dp|) sign(dp), rho at the upstream pressure, A = n * (pi d^2/4 or
+    area). The discharge coefficient mu is either constant (``cd``; smoothed inside
+    |dp| < dp_lin by a C1 cubic) or the flow-number model P23–P24 (``cd_max``,
+    ``lambda_crit``): lambda = (D_h/nu) sqrt(2|dp|/rho), mu = cd_max tanh(2 lambda/lambda_crit),
+    which is linear (laminar) through dp = 0. D_h is the hole diameter.
+
+    Parameters: d [m] or area [m^2] (one hole; a time table models a valve opening),
+    n [1] holes, cd [1] or cd_max [1] with lambda_crit [1], dp_lin [Pa] smoothing band of the
+    constant-cd law.
+    Ports: a, b (hydraulic).
+    Variables: mdot [kg/s] a->b, q [m^3/s] volume flow a->b (upstream density), dp [Pa]
+    p_a - p_b, mu [1] discharge coefficient, lam [1] flow number. State: m [kg] mass passed a->b.
+    """
+
+    type_name = "orifice"
+    a = HydraulicPort("inlet (positive flow leaves it towards b)")
+    b = HydraulicPort("outlet")
+    d = Parameter("m", "hole diameter", min=0, exclusive_min=True, optional=True)
+    area = Parameter("m^2", "flow area of one hole (instead of d; constant or time table)",
+                     min=0, optional=True, table=True)
+    n = Parameter("1", "number of holes", default=1, min=1)
+    cd = Parameter("1", "constant discharge coefficient", min=0, max=1, optional=True)
+    cd_max = Parameter("1", "flow-number model: asymptotic discharge coefficient", min=0, max=1,
+                       optional=True)
+    lambda_crit = Parameter("1", "flow-number model: critical flow number", min=0,
+                            exclusive_min=True, optional=True)
+    dp_lin = Parameter("Pa", "constant-cd law: half-width of the smoothed band around dp = 0",
+                       default=1e3, min=0, exclusive_min=True)
+    mdot = Variable("kg/s", "mass flow from a to b", nominal=1e-2)
+    q = Variable("m^3/s", "volume flow from a to b", nominal=1e-5)
+    dp = Variable("Pa", "pressure drop p_a - p_b", nominal=1e7)
+    mu = Variable("1", "discharge coefficient")
+    lam = Variable("1", "flow number (P23)", nominal=1e3)
+    m = State("kg", "mass passed from a to b since t = 0", nominal=1e-6)
+
+    def check(self):
+        self.exactly_one_of(("d",), ("area",))
+        self.exactly_one_of(("cd",), ("cd_max", "lambda_crit"))
+
+    def equations(self, s):
+        hole = math.pi / 4 * s.d**2 if s.d is not None else s.area
+        d_h = s.d if s.d is not None else ca.sqrt(4 * ca.fmax(s.area, 0) / math.pi)
+        A = s.n * hole
+        s.dp = s.a.p - s.b.p
+        p_up = ca.fmax(s.a.p, s.b.p)
+        rho, nu = s.fluid.rho(p_up), s.fluid.nu(p_up)
+        root = (s.dp**2 + 1e-12) ** 0.25  # sqrt|dp|, kept > 0 for a finite derivative at 0
+        s.lam = d_h / nu * ca.sqrt(2 / rho) * root
+        if s.cd is not None:
+            s.mu = s.cd
+            s.mdot = s.cd * A * ca.sqrt(2 * rho) * _signed_sqrt(s.dp, s.dp_lin)
+        else:
+            s.mu = s.cd_max * ca.tanh(2 * s.lam / s.lambda_crit)
+            s.mdot = s.mu * A * ca.sqrt(2 * rho) * s.dp / root
+        s.q = s.mdot / rho
+        s.a.mdot = s.mdot
+        s.b.mdot = -s.mdot
+        s.der.m = s.mdot
+
+
+class LaminarLeak(Component):
+    """Laminar leakage through a clearance, a -> b (D2–D3, P26).
+
+    Q = K_L dp, with K_L given, or from the annulus geometry (D3 with the eccentricity factor):
+    Q = pi d g^3 dp (1 + 1.5 e^2) / (12 mu l) + pi d g U / 2, where the Couette term (P26)
+    carries fluid with the wall velocity U of the optional ``flange`` (positive U drags fluid
+    from a to b). mu = rho nu at the mean pressure; mdot = rho Q. Valid for g << d; the viscous
+    force on the moving wall is neglected.
+
+    Parameters: K_L [m^3/(s Pa)], or d [m] mean diameter, gap [m] radial clearance, length [m],
+    eccentricity [1] (0 concentric .. 1 touching).
+    Ports: a, b (hydraulic); flange (mechanical, optional: the moving wall, at rest if unused).
+    Variables: mdot [kg/s], q [m^3/s], dp [Pa]. State: m [kg] mass leaked a->b.
+    """
+
+    type_name = "laminar_leak"
+    a = HydraulicPort("one end of the clearance")
+    b = HydraulicPort("other end")
+    flange = Flange("the moving wall (inner part relative to the bore)", optional=True)
+    K_L = Parameter("m^3/(s*Pa)", "laminar conductance", min=0, optional=True)
+    d = Parameter("m", "mean diameter of the annulus", min=0, exclusive_min=True, optional=True)
+    gap = Parameter("m", "radial clearance", min=0, optional=True)
+    length = Parameter("m", "length of the annulus", min=0, exclusive_min=True, optional=True)
+    eccentricity = Parameter("1", "eccentricity ratio", default=0.0, min=0, max=1)
+    mdot = Variable("kg/s", "mass flow from a to b", nominal=1e-4)
+    q = Variable("m^3/s", "volume flow from a to b", nominal=1e-7)
+    dp = Variable("Pa", "pressure drop p_a - p_b", nominal=1e7)
+    m = State("kg", "mass leaked from a to b since t = 0", nominal=1e-8)
+
+    def check(self):
+        self.exactly_one_of(("K_L",), ("d", "gap", "length"))
+
+    def equations(self, s):
+        s.dp = s.a.p - s.b.p
+        p_mean = (s.a.p + s.b.p) / 2
+        rho, mu = s.fluid.rho(p_mean), s.fluid.mu(p_mean)
+        if s.K_L is not None:
+            s.q = s.K_L * s.dp
+        else:
+            poiseuille = math.pi * s.d * s.gap**3 * (1 + 1.5 * s.eccentricity**2) / (12 * mu * s.length)
+            s.q = poiseuille * s.dp + math.pi * s.d * s.gap * s.flange.v / 2
+        s.mdot = rho * s.q
+        s.a.mdot = s.mdot
+        s.b.mdot = -s.mdot
+        s.flange.F = 0
+        s.der.m = s.mdot
+
+
+class Piston(Component):
+    """Fluid piston: pressure on an annular area drives the flange (P4–P5).
+
+    A = pi (D_p^2 - D_r^2)/4. With orientation j = +1 the pressure pushes the flange in +x and
+    moving in +x enlarges the fluid volume; j = -1 the reverse. The swept volume
+    j A (x - x0) joins the fluid volume of the node (a chamber must be on it), so the chamber's
+    capacitance and mass follow the piston. Force on the flange: j p A (P4, F_ext from the
+    mechanical circuit).
+
+    Parameters: D_p [m] piston diameter, D_r [m] rod diameter, orientation [1] +1 or -1,
+    x0 [m] position at which the swept volume is zero.
+    Ports: port (hydraulic), flange (mechanical).
+    Variables: F [N] pressure force on the flange in +x, V [m^3] swept volume.
+    """
+
+    type_name = "piston"
+    port = HydraulicPort("the fluid volume the piston acts on")
+    flange = Flange("the piston rod")
+    D_p = Parameter("m", "piston diameter", min=0, exclusive_min=True)
+    D_r = Parameter("m", "rod diameter (0 for a plain piston)", default=0.0, min=0)
+    orientation = Parameter("1", "+1: pressure pushes +x; -1: pressure pushes -x", default=1.0,
+                            min=-1, max=1)
+    x0 = Parameter("m", "flange position at which the swept volume is zero", default=0.0)
+    F = Variable("N", "pressure force on the flange, +x", nominal=1e2)
+    V = Variable("m^3", "swept volume added to the node", nominal=1e-9)
+
+    def check(self):
+        if self.values["orientation"] not in (-1.0, 1.0):
+            raise CircuitError("orientation must be +1 or -1")
+        if self.values["D_r"] >= self.values["D_p"]:
+            raise CircuitError("rod diameter D_r must be smaller than piston diameter D_p")
+
+    def equations(self, s):
+        A = math.pi / 4 * (s.D_p**2 - s.D_r**2)
+        s.V = s.orientation * A * (s.flange.x - s.x0)
+        s.store(s.port, volume=s.V, p0=None)
+        s.F = s.orientation * s.port.p * A
+        s.flange.F = -s.F
+
+
+class SeatValve(Component):
+    """Poppet on a flat-faced seat, a simple lift law: the valve of a check valve.
+
+    Flow area A(x) = pi d x for lift x > 0 (the curtain), capped by the seat bore pi d^2/4 and
+    zero when seated; flow a -> b as in ``orifice`` (constant cd, upstream density). The
+    pressure difference acts on the seat bore and opens the poppet in +x:
+    F = (p_a - p_b) pi d^2 / 4. The lift is x - x_seat of the flange. Jet and flow forces are
+    neglected; for conical seats with those forces use the poppet models of the next release.
+
+    Parameters: d [m] seat diameter, cd [1] discharge coefficient, x_seat [m] flange position
+    when seated, dp_lin [Pa] smoothing band (as in orifice).
+    Ports: a (inlet, under the poppet), b (outlet), flange (the poppet).
+    Variables: mdot [kg/s] a->b, A [m^2] flow area, F [N] pressure force on the poppet in +x.
+    State: m [kg] mass passed a->b.
+    """
+
+    type_name = "seat_valve"
+    a = HydraulicPort("inlet, under the poppet")
+    b = HydraulicPort("outlet")
+    flange = Flange("the poppet (lift towards +x)")
+    d = Parameter("m", "seat diameter", min=0, exclusive_min=True)
+    cd = Parameter("1", "discharge coefficient", default=0.7, min=0, max=1)
+    x_seat = Parameter("m", "flange position when seated", default=0.0)
+    dp_lin = Parameter("Pa", "half-width of the smoothed band around dp = 0", default=1e3,
+                       min=0, exclusive_min=True)
+    mdot = Variable("kg/s", "mass flow from a to b", nominal=1e-2)
+    A = Variable("m^2", "flow area", nominal=1e-7)
+    F = Variable("N", "pressure force on the poppet, +x", nominal=1e2)
+    m = State("kg", "mass passed from a to b since t = 0", nominal=1e-6)
+
+    def equations(self, s):
+        seat = math.pi / 4 * s.d**2
+        lift = ca.fmax(s.flange.x - s.x_seat, 0)
+        s.A = ca.fmin(math.pi * s.d * lift, seat)
+        rho = s.fluid.rho(ca.fmax(s.a.p, s.b.p))
+        s.mdot = s.cd * s.A * ca.sqrt(2 * rho) * _signed_sqrt(s.a.p - s.b.p, s.dp_lin)
+        s.a.mdot = s.mdot
+        s.b.mdot = -s.mdot
+        s.F = (s.a.p - s.b.p) * seat
+        s.flange.F = -s.F
+        s.der.m = s.mdot

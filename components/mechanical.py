@@ -1,0 +1,178 @@
+"""Mechanical translational components: mass, spring, damper, contact.
+
+Positions x [m] and velocities v [m/s] along one global axis; a flange's F [N] is the force
+the node exerts on the component in +x. Two-flange elements share one convention
+(``_Compliant``): flange_a sits below flange_b, compression delta = x_a - x_b, and a positive
+element force F pushes the flanges apart (a towards -x, b towards +x).
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+from injnet.core.component import Component
+from injnet.core.declarations import Parameter, Variable
+from injnet.core.ports import Flange
+
+
+def contact_force(delta: ca.SX, ddelta: ca.SX, k: ca.SX, c: ca.SX, delta_t: ca.SX) -> ca.SX:
+    """Push-only compliant contact: F = h(delta) (k delta + c ddelta), never pulling.
+
+    delta [m] penetration (> 0 in contact), ddelta [m/s] its rate. h is the smooth ramp of P6,
+    h = D^2 (3 - 2 D) with D = delta/delta_t for delta < delta_t, 1 beyond, 0 out of contact,
+    which makes the force C1 at first touch instead of jumping by c ddelta.
+    """
+    ratio = ca.fmin(ca.fmax(delta / delta_t, 0), 1)
+    ramp = ratio**2 * (3 - 2 * ratio)
+    return ca.fmax(ramp * (k * delta + c * ddelta), 0)
+
+
+def contact_from_restitution(r: ca.SX, dT: ca.SX, m: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """Stiffness and damping (k, c) that give restitution r and contact time dT (P7–P8).
+
+    For a push-only Kelvin–Voigt contact the mass leaves when the force k d + c d' falls to
+    zero, before the penetration does. With beta = c/(2m) and omega the damped frequency, the
+    contact then lasts dT = (pi - 2 atan(beta/omega))/omega and r = exp(-beta dT) exactly.
+    So c = -2 m ln(r)/dT (P8 as printed lacks the factor 2), and omega solves the first
+    relation (Newton, from the linear value pi/dT, which P7 uses); k = m (omega^2 + beta^2).
+    """
+    beta = -ca.log(r) / dT
+    omega = math.pi / dT
+    for _ in range(12):
+        g = omega * dT + 2 * ca.atan(beta / omega) - math.pi
+        dg = dT - 2 * beta / (omega**2 + beta**2)
+        omega = omega - g / dg
+    return m * (omega**2 + beta**2), 2 * m * beta
+
+
+class Mass(Component):
+    """Sliding mass, optionally between end stops (D31).
+
+    m dv/dt = sum of forces on its node + stop forces, dx/dt = v. The inertia belongs to the
+    node, so masses joined on one node move as one body. Stops are compliant contacts to
+    ground (``contact_force``) at x_min and x_max.
+
+    Parameters: m [kg], x0 [m], v0 [m/s] initial state; x_min, x_max [m] optional stops;
+    stop_k [N/m] stop stiffness, stop_c [N s/m] stop damping (default: critical,
+    2 sqrt(stop_k m)), stop_delta [m] ramp depth of the stop force (P6).
+    Ports: flange (mechanical).
+    Variables: x [m], v [m/s], F_stop [N] force of the stops on the mass, +x.
+    """
+
+    type_name = "mass"
+    flange = Flange("the body")
+    m = Parameter("kg", "mass", min=0, exclusive_min=True)
+    x0 = Parameter("m", "initial position", default=0.0)
+    v0 = Parameter("m/s", "initial velocity", default=0.0)
+    x_min = Parameter("m", "lower stop position", optional=True)
+    x_max = Parameter("m", "upper stop position", optional=True)
+    stop_k = Parameter("N/m", "stiffness of the stops", default=1e8, min=0, exclusive_min=True)
+    stop_c = Parameter("N*s/m", "damping of the stops (default critical)", min=0, optional=True)
+    stop_delta = Parameter("m", "ramp depth of the stop force (P6)", default=1e-7, min=0,
+                           exclusive_min=True)
+    x = Variable("m", "position", nominal=1e-4)
+    v = Variable("m/s", "velocity", nominal=1.0)
+    F_stop = Variable("N", "force of the end stops on the mass, +x", nominal=1e2)
+
+    def equations(self, s):
+        c = s.stop_c if s.stop_c is not None else 2 * ca.sqrt(s.stop_k * s.m)
+        x, v = s.flange.x, s.flange.v
+        F_stop = ca.SX(0)
+        if s.x_min is not None:
+            F_stop += contact_force(s.x_min - x, -v, s.stop_k, c, s.stop_delta)
+        if s.x_max is not None:
+            F_stop -= contact_force(x - s.x_max, v, s.stop_k, c, s.stop_delta)
+        s.store(s.flange, mass=s.m, force=F_stop, x0=s.x0, v0=s.v0)
+        s.F_stop = F_stop
+        s.x = x
+        s.v = v
+
+
+class _Compliant(Component):
+    """Two flanges, compression delta = x_a - x_b, force F > 0 pushing them apart."""
+
+    flange_a = Flange("lower end (towards -x)")
+    flange_b = Flange("upper end (towards +x)")
+    F = Variable("N", "force pushing the flanges apart (compression)", nominal=1e2)
+
+    def relative(self, s) -> tuple[ca.SX, ca.SX]:
+        return s.flange_a.x - s.flange_b.x, s.flange_a.v - s.flange_b.v
+
+    def apply(self, s, F: ca.SX) -> None:
+        s.F = F
+        s.flange_a.F = F
+        s.flange_b.F = -F
+
+
+class Spring(_Compliant):
+    """Linear compression spring: F = preload + k (x_a - x_b).
+
+    Parameters: k [N/m] stiffness, preload [N] force at x_a = x_b.
+    Ports: flange_a, flange_b (mechanical). Variables: F [N] compressive force.
+    """
+
+    type_name = "spring"
+    k = Parameter("N/m", "stiffness", min=0)
+    preload = Parameter("N", "compressive force at x_a = x_b", default=0.0)
+
+    def equations(self, s):
+        delta, _ = self.relative(s)
+        self.apply(s, s.preload + s.k * delta)
+
+
+class Damper(_Compliant):
+    """Linear viscous damper: F = c (v_a - v_b).
+
+    Parameters: c [N s/m] damping coefficient.
+    Ports: flange_a, flange_b (mechanical). Variables: F [N] force pushing the flanges apart.
+    """
+
+    type_name = "damper"
+    c = Parameter("N*s/m", "damping coefficient", min=0)
+
+    def equations(self, s):
+        _, ddelta = self.relative(s)
+        self.apply(s, s.c * ddelta)
+
+
+class Contact(_Compliant):
+    """One-sided compliant stop between two flanges (P6–P8).
+
+    The clearance is gap + x_b - x_a; when it closes the faces push apart with
+    ``contact_force`` (spring and damper in parallel, push only, P6 ramp over delta_t). Give
+    k and c, or restitution r, contact time and the impacting mass (P7–P8, see
+    ``contact_from_restitution``; exact for impacts of a free mass on a fixed face).
+
+    Parameters: gap [m] clearance at x_a = x_b; k [N/m] and c [N s/m], or restitution [1],
+    contact_time [s], mass [kg]; delta_t [m] ramp depth (P6).
+    Ports: flange_a (lower), flange_b (upper). Variables: F [N] contact force, delta [m]
+    penetration.
+    """
+
+    type_name = "contact"
+    gap = Parameter("m", "clearance at x_a = x_b", default=0.0)
+    k = Parameter("N/m", "contact stiffness", min=0, exclusive_min=True, optional=True)
+    c = Parameter("N*s/m", "contact damping", min=0, optional=True)
+    restitution = Parameter("1", "coefficient of restitution r", min=0, max=1,
+                            exclusive_min=True, optional=True)
+    contact_time = Parameter("s", "duration of one impact", min=0, exclusive_min=True,
+                             optional=True)
+    mass = Parameter("kg", "impacting mass for the restitution form", min=0, exclusive_min=True,
+                     optional=True)
+    delta_t = Parameter("m", "ramp depth of the force (P6)", default=1e-7, min=0,
+                        exclusive_min=True)
+    delta = Variable("m", "penetration (> 0 in contact)", nominal=1e-6)
+
+    def check(self):
+        self.exactly_one_of(("k", "c"), ("restitution", "contact_time", "mass"))
+
+    def equations(self, s):
+        compression, rate = self.relative(s)
+        s.delta = compression - s.gap
+        if s.k is not None:
+            k, c = s.k, s.c
+        else:
+            k, c = contact_from_restitution(s.restitution, s.contact_time, s.mass)
+        self.apply(s, contact_force(s.delta, rate, k, c, s.delta_t))

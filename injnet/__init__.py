@@ -1,0 +1,19 @@
+"""injnet: acausal component-network modelling of fuel-injection systems.
+
+    >>> import injnet
+    >>> results = injnet.simulate("models/control_volume.yaml")
+    >>> results["cv.p"]            # control-volume pressure [Pa] on the output grid
+"""
+
+from . import components  # noqa: E402,F401,I001  (registers the component library)
+from .api import compile_circuit, load_circuit, simulate
+from .core.circuit import Circuit
+from .core.errors import CircuitError, InjnetError, SolverError, StructureError
+from .solver.results import Results
+from .solver.simulate import Simulator
+
+__all__ = [
+    "Circuit", "CircuitError", "InjnetError", "Results", "Simulator", "SolverError",
+    "StructureError", "compile_circuit", "load_circuit", "simulate",
+]
+__version__ = "0.1.0"

@@ -1,0 +1,162 @@
+"""The command line: ``injnet simulate | check | list-components | describe``.
+
+Every failure prints one line, ``error: <cause>``, and exits with code 1 (2 for usage errors);
+never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from ..core.errors import InjnetError
+
+
+def _parse_sets(items: Sequence[str]) -> dict[str, str]:
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key or not value:
+            raise InjnetError(f"--set '{item}': write component.parameter=VALUE, e.g. rail.p=100MPa")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from ..api import load_circuit, simulate
+    from ..core.units import to_si
+
+    circuit = load_circuit(args.file)
+    t_end = to_si(args.t_end, "s") if args.t_end else None
+    dt = to_si(args.dt, "s") if args.dt else None
+    results = simulate(circuit, t_end=t_end, dt=dt, rtol=args.rtol,
+                       overrides=_parse_sets(args.set or []))
+    stats = results.stats
+    print(f"{circuit.name}: simulated {results.time[-1] * 1e3:.4g} ms in "
+          f"{stats['wall_time'] * 1e3:.1f} ms ({int(stats['nsteps'])} steps), "
+          f"{len(results.columns)} variables")
+    if args.out:
+        results.to_csv(args.out)
+        print(f"wrote {args.out}")
+    if args.plot:
+        results.plot(args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from ..api import compile_circuit, load_circuit
+
+    circuit = load_circuit(args.file)
+    model = compile_circuit(circuit)
+    print(f"{circuit.name}: {len(circuit.components)} components, {len(model.nodes)} nodes")
+    print(f"  differential variables: {len(model.x_names)}  ({', '.join(model.x_names)})")
+    print(f"  algebraic variables:    {len(model.z_names)}  ({', '.join(model.z_names)})")
+    print(f"  algebraic equations:    {model.alg.shape[0]}")
+    print(f"  parameters:             {len(model.p_names)}")
+    print("  problems found: none (index-1 DAE, every port connected)")
+    return 0
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    from ..core.component import component_types
+    from ..core.fluid import fluid_models
+
+    for name, cls in component_types().items():
+        doc = (cls.__doc__ or "").strip().splitlines()[0]
+        print(f"{name:18s} {doc}")
+    print()
+    for name, cls in fluid_models().items():
+        doc = (cls.__doc__ or "").strip().splitlines()[0]
+        print(f"fluid: {name:11s} {doc}")
+    return 0
+
+
+def _cmd_describe(args: argparse.Namespace) -> int:
+    from ..core.component import component_type
+    from ..core.errors import CircuitError, suggest
+    from ..core.fluid import fluid_models
+
+    fluids = fluid_models()
+    if args.type in fluids:
+        cls = fluids[args.type]
+        print(f"fluid {args.type}: {(cls.__doc__ or '').strip()}\n\nparameters:")
+        _print_parameters(cls.parameters)
+        return 0
+    try:
+        cls = component_type(args.type)
+    except CircuitError as err:
+        raise CircuitError(err.message.split(";")[0] + suggest(args.type, fluids)) from None
+    print(f"{args.type}: {(cls.__doc__ or '').strip()}\n\nparameters:")
+    _print_parameters(cls.parameters)
+    print("ports:")
+    for name, port in cls.ports.items():
+        across = ", ".join(f"{q.name} [{q.unit}]" for q in port.domain.across)
+        through = f"; {port.domain.through.name} [{port.domain.through.unit}]" \
+            if port.domain.through else ""
+        opt = " (optional)" if port.optional else ""
+        print(f"  {name:14s} {port.domain.name}: {across}{through} — {port.description}{opt}")
+    print("variables (result columns <name>.<variable>):")
+    for name, var in {**cls.variables, **cls.states}.items():
+        print(f"  {name:14s} [{var.unit}] {var.description}")
+    return 0
+
+
+def _print_parameters(parameters: dict) -> None:
+    for name, par in parameters.items():
+        if par.default is not None:
+            default = f"default {par.default:g}"
+        else:
+            default = "optional" if par.optional else "required"
+        extra = [default]
+        if par.range_text():
+            extra.append(par.range_text())
+        if par.table:
+            extra.append("or a time table")
+        print(f"  {name:14s} [{par.unit}] {par.description} ({'; '.join(extra)})")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="injnet", description="Acausal modelling of fuel-injection systems.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sim = sub.add_parser("simulate", help="simulate a circuit file",
+                         description="Simulate a YAML circuit and write results.")
+    sim.add_argument("file", help="circuit YAML file")
+    sim.add_argument("--t-end", help="end time, e.g. '5 ms' (default: the file's)")
+    sim.add_argument("--dt", help="output interval, e.g. '10 us' (default: the file's)")
+    sim.add_argument("--rtol", type=float, help="relative tolerance (default: file or 1e-6)")
+    sim.add_argument("--out", help="write the trajectories to this CSV file")
+    sim.add_argument("--plot", help="draw the results to this image file (png, pdf, svg)")
+    sim.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
+                     help="override a parameter, e.g. --set rail.p=100MPa (repeatable)")
+    sim.set_defaults(run=_cmd_simulate)
+    chk = sub.add_parser("check", help="compile a circuit and report its equations",
+                         description="Compile a circuit and report its DAE and any problem.")
+    chk.add_argument("file", help="circuit YAML file")
+    chk.set_defaults(run=_cmd_check)
+    lst = sub.add_parser("list-components", help="list component types and fluids",
+                         description="List every component type and fluid model.")
+    lst.set_defaults(run=_cmd_list)
+    desc = sub.add_parser("describe", help="describe one component type or fluid",
+                          description="Print the parameters, ports and variables of a type.")
+    desc.add_argument("type", help="component type or fluid model, e.g. orifice")
+    desc.set_defaults(run=_cmd_describe)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except InjnetError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

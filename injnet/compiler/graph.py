@@ -1,0 +1,83 @@
+"""Connection sets: the graph of ports joined by connections, one node per connected set."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+
+from ..core.circuit import Circuit
+from ..core.errors import CircuitError, suggest
+from ..core.ports import Domain, Port
+
+PortRef = tuple[str, str]  # (component name, port name)
+
+
+@dataclass
+class Node:
+    """One connection set: its ports, its domain, and a readable name (its first port)."""
+
+    index: int
+    domain: Domain
+    ports: list[PortRef]
+
+    @property
+    def name(self) -> str:
+        return ".".join(self.ports[0])
+
+    def describe(self) -> str:
+        return "[" + ", ".join(".".join(p) for p in self.ports) + "]"
+
+
+def _resolve(circuit: Circuit, text: str, where: str | None) -> tuple[PortRef, Port]:
+    comp_name, _, port_name = text.partition(".")
+    if comp_name not in circuit.components:
+        raise CircuitError(f"connection names unknown component '{comp_name}' in '{text}'"
+                           f"{suggest(comp_name, circuit.components)}", where)
+    comp = circuit.components[comp_name]
+    if port_name not in comp.ports:
+        raise CircuitError(
+            f"component '{comp_name}' ({comp.type_name}) has no port '{port_name}'"
+            f"{suggest(port_name, comp.ports)}; ports: {', '.join(comp.ports)}", where)
+    return (comp_name, port_name), comp.ports[port_name]
+
+
+def connection_sets(circuit: Circuit) -> tuple[list[Node], list[tuple[PortRef, Port]]]:
+    """The nodes of the circuit, and the optional ports left unconnected.
+
+    Raises CircuitError for unknown ports, mixed domains on a node and unconnected ports.
+    """
+    graph = nx.Graph()
+    declared: dict[PortRef, Port] = {}
+    for comp_name, comp in circuit.components.items():
+        for port_name, port in comp.ports.items():
+            graph.add_node((comp_name, port_name))
+            declared[(comp_name, port_name)] = port
+    for k, connection in enumerate(circuit.connections):
+        where = circuit.where.get(f"connections.{k}")
+        refs = [_resolve(circuit, text, where)[0] for text in connection]
+        domains = {declared[r].domain.name for r in refs}
+        if len(domains) > 1:
+            kinds = ", ".join(f"{'.'.join(r)} ({declared[r].domain.name})" for r in refs)
+            raise CircuitError(f"connection joins ports of different domains: {kinds}", where)
+        graph.add_edges_from(zip(refs, refs[1:]))
+    nodes: list[Node] = []
+    unconnected: list[PortRef] = []
+    optional_free: list[tuple[PortRef, Port]] = []
+    order = {ref: i for i, ref in enumerate(declared)}
+    for members in sorted(nx.connected_components(graph), key=lambda m: min(order[r] for r in m)):
+        ports = sorted(members, key=order.__getitem__)
+        if len(ports) == 1:
+            ref = ports[0]
+            if declared[ref].optional:
+                optional_free.append((ref, declared[ref]))
+            else:
+                unconnected.append(ref)
+            continue
+        nodes.append(Node(len(nodes), declared[ports[0]].domain, ports))
+    if unconnected:
+        listed = ", ".join(".".join(r) for r in unconnected)
+        first = circuit.where.get(f"components.{unconnected[0][0]}")
+        raise CircuitError(f"unconnected port{'s' if len(unconnected) > 1 else ''}: {listed} "
+                           "(connect each port, or remove the component)", first)
+    return nodes, optional_free

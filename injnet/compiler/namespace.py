@@ -1,0 +1,142 @@
+"""What a component sees while it writes its equations: its symbols, by name.
+
+Reading an attribute gives a CasADi symbol; assigning one records a definition. The compiler
+collects the records of every component into one flat equation system.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import casadi as ca
+
+from ..core.errors import CircuitError
+
+if TYPE_CHECKING:
+    from ..core.component import Component
+    from ..core.fluid import Fluid
+
+
+@dataclass
+class Definition:
+    symbol: ca.SX
+    expr: ca.SX
+    origin: str
+
+
+@dataclass
+class Storage:
+    """Storage a component puts on a node: fluid volume, or mass (with an extra force)."""
+
+    component: str
+    port: str
+    amounts: dict[str, Any]
+
+
+@dataclass
+class Records:
+    """Everything the components said, for the compiler to assemble."""
+
+    definitions: dict[str, Definition] = field(default_factory=dict)
+    residuals: list[tuple[ca.SX, str]] = field(default_factory=list)
+    derivatives: dict[str, Definition] = field(default_factory=dict)
+    storages: list[Storage] = field(default_factory=list)
+    breakpoints: set[float] = field(default_factory=set)
+    conflicts: list[str] = field(default_factory=list)
+
+    def define(self, symbol: ca.SX, expr: Any, origin: str) -> None:
+        key = symbol.name()
+        if key in self.definitions:
+            first = self.definitions[key].origin
+            self.conflicts.append(f"'{key}' is set twice: by {first} and by {origin}")
+            return
+        self.definitions[key] = Definition(symbol, ca.SX(expr), origin)
+
+
+class PortSymbols:
+    """``s.<port>``: the port's across variables (shared by its node) and its through variable."""
+
+    def __init__(self, owner: str, port: str, symbols: dict[str, ca.SX], records: Records,
+                 fixed: dict[str, float] | None = None) -> None:
+        object.__setattr__(self, "_owner", owner)
+        object.__setattr__(self, "_port", port)
+        object.__setattr__(self, "_symbols", symbols)
+        object.__setattr__(self, "_records", records)
+        object.__setattr__(self, "_fixed", fixed)  # set for an unconnected optional port
+
+    @property
+    def connected(self) -> bool:
+        return self._fixed is None
+
+    def __getattr__(self, name: str) -> ca.SX:
+        if self._fixed is not None and name in self._fixed:
+            return ca.SX(self._fixed[name])
+        if name not in self._symbols:
+            raise AttributeError(f"port '{self._port}' has no variable '{name}'")
+        return self._symbols[name]
+
+    def __setattr__(self, name: str, expr: Any) -> None:
+        if self._fixed is not None:
+            return  # an unconnected optional port: its through variable is zero by definition
+        if name not in self._symbols:
+            raise AttributeError(f"port '{self._port}' has no variable '{name}'")
+        self._records.define(self._symbols[name], expr, f"{self._owner}.{self._port}.{name}")
+
+
+class DerivativeSymbols:
+    """``s.der``: assign ``s.der.<state> = expr``."""
+
+    def __init__(self, owner: str, states: dict[str, ca.SX], records: Records) -> None:
+        object.__setattr__(self, "_owner", owner)
+        object.__setattr__(self, "_states", states)
+        object.__setattr__(self, "_records", records)
+
+    def __setattr__(self, name: str, expr: Any) -> None:
+        if name not in self._states:
+            raise AttributeError(f"{self._owner} has no state '{name}'")
+        self._records.derivatives[f"{self._owner}.{name}"] = Definition(
+            self._states[name], ca.SX(expr), f"{self._owner}.der.{name}")
+
+
+class ComponentSymbols:
+    """The namespace ``s`` handed to ``Component.equations``."""
+
+    def __init__(self, component: Component, *, parameters: dict[str, Any],
+                 ports: dict[str, PortSymbols], states: dict[str, ca.SX],
+                 variables: dict[str, ca.SX], time: ca.SX, fluid: Fluid,
+                 records: Records) -> None:
+        fields = {"_component": component, "_parameters": parameters, "_ports": ports,
+                  "_states": states, "_variables": variables, "time": time, "fluid": fluid,
+                  "_records": records,
+                  "der": DerivativeSymbols(component.name, states, records)}
+        for key, value in fields.items():
+            object.__setattr__(self, key, value)
+
+    def __getattr__(self, name: str) -> Any:
+        for table in (self._parameters, self._ports, self._states, self._variables):
+            if name in table:
+                return table[name]
+        raise AttributeError(f"{self._component.type_name} has no parameter, port, state or "
+                             f"variable '{name}'")
+
+    def __setattr__(self, name: str, expr: Any) -> None:
+        if name not in self._variables:
+            raise AttributeError(f"{self._component.type_name}: '{name}' is not a declared "
+                                 "variable (states take s.der.<name> = ...)")
+        self._records.define(self._variables[name], expr, f"{self._component.name}.{name}")
+
+    def residual(self, expr: Any) -> None:
+        """Add the implicit equation 0 = expr."""
+        self._records.residuals.append((ca.SX(expr), self._component.name))
+
+    def store(self, port: PortSymbols, **amounts: Any) -> None:
+        """Put storage on the node of ``port``.
+
+        hydraulic: ``volume`` [m^3] (may depend on positions), ``p0`` [Pa] initial pressure or
+        None to take the node's; mechanical: ``mass`` [kg], ``force`` [N] extra force on the
+        mass in +x (e.g. end stops), ``x0`` [m], ``v0`` [m/s].
+        """
+        if not port.connected:
+            raise CircuitError(f"{self._component.name}: storage on an unconnected port")
+        self._records.storages.append(Storage(self._component.name, port._port, amounts))

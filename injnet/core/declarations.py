@@ -1,0 +1,117 @@
+"""Declarations a component makes once: parameters, states and variables.
+
+Everything else (YAML validation, ``injnet describe``, the catalogue, tolerances) is generated
+from these. Each declaration learns its name from the class attribute it is assigned to.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import CircuitError
+from .units import to_si
+
+
+@dataclass(frozen=True)
+class Table:
+    """A time table: value(t) piecewise linear through (t_i, v_i), held constant outside."""
+
+    times: np.ndarray
+    values: np.ndarray
+
+    def __post_init__(self) -> None:
+        if len(self.times) < 2 or np.any(np.diff(self.times) <= 0):
+            raise CircuitError("a time table needs at least two rows with strictly increasing times")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A parameter: SI unit, one-line description, default (None = required), allowed range.
+
+    ``optional`` parameters may be left out (they select a variant of the model);
+    ``table`` parameters also accept a time table ``[[t0, v0], [t1, v1], ...]``.
+    ``exclusive_min`` makes ``min`` a strict bound (e.g. a volume must be > 0).
+    """
+
+    unit: str
+    description: str
+    default: float | None = None
+    min: float | None = None
+    max: float | None = None
+    exclusive_min: bool = False
+    optional: bool = False
+    table: bool = False
+    name: str = field(default="", compare=False)
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        object.__setattr__(self, "name", name)
+
+    @property
+    def required(self) -> bool:
+        return self.default is None and not self.optional
+
+    def range_text(self) -> str:
+        lo = "" if self.min is None else f"{'>' if self.exclusive_min else '>='} {self.min:g}"
+        hi = "" if self.max is None else f"<= {self.max:g}"
+        return " and ".join(t for t in (lo, hi) if t)
+
+    def convert(self, raw: object) -> float | Table:
+        """The SI value of ``raw`` (number, quantity string, or table), range-checked."""
+        if isinstance(raw, Table) and self.table:
+            return raw
+        if self.table and isinstance(raw, (list, tuple)):
+            return self._convert_table(raw)
+        value = to_si(raw, self.unit)
+        self.check_range(value)
+        return value
+
+    def check_range(self, value: float) -> None:
+        low_bad = self.min is not None and (
+            value <= self.min if self.exclusive_min else value < self.min)
+        if low_bad or (self.max is not None and value > self.max) or not np.isfinite(value):
+            raise CircuitError(
+                f"value {value:g} {self.unit} is out of range: must be {self.range_text()}")
+
+    def _convert_table(self, rows: list | tuple) -> Table:
+        if not all(isinstance(r, (list, tuple)) and len(r) == 2 for r in rows):
+            raise CircuitError("a time table is a list of [time, value] pairs")
+        times = np.array([to_si(t, "s") for t, _ in rows])
+        values = np.array([to_si(v, self.unit) for _, v in rows])
+        for v in values:
+            self.check_range(float(v))
+        return Table(times, values)
+
+
+@dataclass(frozen=True)
+class State:
+    """A differential state owned by a component; its derivative is set with ``s.der.<name>``.
+
+    ``start`` is a number or the name of a parameter giving the initial value.
+    """
+
+    unit: str
+    description: str
+    nominal: float
+    start: float | str = 0.0
+    name: str = field(default="", compare=False)
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        object.__setattr__(self, "name", name)
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A named variable of a component: defined by assignment in ``equations`` (an output), or,
+    when never assigned, an algebraic unknown fixed by residual equations (``start`` guesses it).
+    """
+
+    unit: str
+    description: str
+    nominal: float = 1.0
+    start: float = 0.0
+    name: str = field(default="", compare=False)
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        object.__setattr__(self, "name", name)

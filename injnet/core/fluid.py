@@ -1,0 +1,103 @@
+"""The fluid base class. A circuit declares its fluid once; every hydraulic component reads it.
+
+A fluid model declares ``Parameter`` attributes like a component (they are symbols bound late,
+named ``fluid.<param>``) and gives the properties as CasADi expressions of pressure p [Pa]:
+density rho [kg/m^3], bulk modulus E [Pa], kinematic viscosity nu [m^2/s], speed of sound c
+[m/s], vapour pressure [Pa]. ``rho`` and ``bulk_modulus`` must agree (E = rho dp/drho), because
+chambers store mass rho_storage(p) V and their capacitance must be what E says.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import casadi as ca
+
+from .declarations import Parameter
+from .errors import CircuitError, suggest
+
+_FLUIDS: dict[str, type[Fluid]] = {}
+
+
+class Fluid:
+    model_name: ClassVar[str] = ""
+    parameters: ClassVar[dict[str, Parameter]] = {}
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls.parameters = {n: v for k in reversed(cls.__mro__) for n, v in vars(k).items()
+                          if isinstance(v, Parameter)}
+        if cls.model_name:
+            _FLUIDS[cls.model_name] = cls
+
+    def __init__(self, **values: object) -> None:
+        self.values: dict[str, float] = {}
+        for key, raw in values.items():
+            if key not in self.parameters:
+                raise CircuitError(f"fluid '{self.model_name}' has no parameter '{key}'"
+                                   f"{suggest(key, self.parameters)}", where="fluid")
+            try:
+                self.values[key] = float(self.parameters[key].convert(raw))  # type: ignore[arg-type]
+            except CircuitError as err:
+                raise CircuitError(f"parameter '{key}': {err.message}", where="fluid") from None
+        for key, par in self.parameters.items():
+            if key not in self.values:
+                if par.default is None:
+                    raise CircuitError(f"missing parameter '{key}' ({par.description})",
+                                       where=f"fluid '{self.model_name}'")
+                self.values[key] = float(par.default)
+        self.sym: dict[str, ca.SX] = {}
+
+    def bind(self, symbols: dict[str, ca.SX]) -> None:
+        """Use these symbols for the parameters (done by the compiler)."""
+        self.sym = symbols
+
+    def __getattr__(self, name: str) -> Any:
+        sym = self.__dict__.get("sym", {})
+        if name in sym:
+            return sym[name]
+        raise AttributeError(name)
+
+    # The properties, as CasADi expressions of pressure p [Pa].
+    def rho(self, p: ca.SX) -> ca.SX:
+        raise NotImplementedError
+
+    def E(self, p: ca.SX) -> ca.SX:  # noqa: N802
+        raise NotImplementedError
+
+    def nu(self, p: ca.SX) -> ca.SX:
+        raise NotImplementedError
+
+    def p_v(self) -> ca.SX:
+        raise NotImplementedError
+
+    def c(self, p: ca.SX) -> ca.SX:
+        """Speed of sound sqrt(E/rho) [m/s]."""
+        return ca.sqrt(self.E(p) / self.rho(p))
+
+    def mu(self, p: ca.SX) -> ca.SX:
+        """Dynamic viscosity rho nu [Pa s]."""
+        return self.rho(p) * self.nu(p)
+
+    def rho_storage(self, p: ca.SX) -> ca.SX:
+        """Density of the state equation that stores mass in volumes; agrees with E exactly.
+
+        Equal to ``rho`` unless a model's density fit and bulk-modulus fit disagree (ISO 4113).
+        """
+        return self.rho(p)
+
+    def p_from_rho(self, rho: ca.SX) -> ca.SX | None:
+        """Pressure from density when the state equation inverts in closed form, else None."""
+        return None
+
+
+def fluid_models() -> dict[str, type[Fluid]]:
+    return dict(sorted(_FLUIDS.items()))
+
+
+def make_fluid(model: str, **values: object) -> Fluid:
+    models = fluid_models()
+    if model not in models:
+        raise CircuitError(f"unknown fluid model '{model}'{suggest(model, models)}; "
+                           f"models: {', '.join(models)}", where="fluid")
+    return models[model](**values)

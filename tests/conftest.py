@@ -1,0 +1,37 @@
+"""Shared helpers: build circuits from YAML snippets and simulate them."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import casadi as ca
+import pytest
+
+import injnet
+from injnet.io.yaml_loader import parse_circuit
+
+ROOT = Path(__file__).resolve().parents[1]
+MODELS = ROOT / "models"
+
+# A constant-property test fluid; tests compute its density themselves from these numbers.
+RHO0, E0, NU0, PREF = 830.0, 1.5e9, 2.5e-6, 1e5
+CONSTANT_FLUID = (f"fluid: {{model: constant, density: {RHO0}, bulk_modulus: {E0}, "
+                  f"viscosity: {NU0}, p_ref: {PREF}}}")
+
+
+def circuit(text: str) -> injnet.Circuit:
+    return parse_circuit(textwrap.dedent(text), "<test>")
+
+
+def run(text: str, **kwargs) -> injnet.Results:
+    return injnet.simulate(circuit(text), **kwargs)
+
+
+def evaluate(expr) -> float:
+    return float(ca.evalf(expr))
+
+
+@pytest.fixture
+def constant_fluid() -> str:
+    return CONSTANT_FLUID

@@ -1,0 +1,97 @@
+"""Every component type: declarations consistent with its documentation, and one standard run
+(well-posed, all parameters bound, solves)."""
+
+import re
+
+import numpy as np
+import pytest
+
+import injnet
+from injnet.core.component import component_types
+from injnet.core.ports import ELECTRICAL, HYDRAULIC, MECHANICAL
+
+TYPES = component_types()
+
+# Smallest complete parameter sets for the standard run (SI or unit strings).
+EXAMPLES = {
+    "chamber": {"volume": "10 mm^3"},
+    "contact": {"k": 1e7, "c": 10.0},
+    "damper": {"c": 10.0},
+    "fixed": {},
+    "flow_source": {"mdot": 1e-4},
+    "force_source": {"F": 1.0},
+    "laminar_leak": {"K_L": 1e-13},
+    "mass": {"m": 1e-3, "x_min": -1e-3, "x_max": 1e-3},
+    "orifice": {"d": "0.2 mm", "cd": 0.7},
+    "piston": {"D_p": "4 mm"},
+    "position_source": {"x": [[0, 0], ["1 ms", "0.1 mm"]]},
+    "pressure_source": {"p": "10 MPa"},
+    "seat_valve": {"d": "1 mm"},
+    "spring": {"k": 1e4},
+    "tank": {},
+    "ground": {},
+    "resistor": {"R": 10.0},
+    "capacitor": {"C": 1e-6},
+    "voltage_source": {"V": 5.0},
+    "current_source": {"I": 0.1},
+}
+
+
+def test_every_type_has_an_example():
+    assert set(EXAMPLES) == set(TYPES)
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_docstring_documents_every_declaration(name):
+    cls = TYPES[name]
+    doc = cls.__doc__ or ""
+    assert "Parameters" in doc and "Ports" in doc, name
+    for part in [*cls.parameters, *cls.ports]:
+        assert re.search(rf"\b{re.escape(part)}\b", doc), f"{name}: '{part}' undocumented"
+    for par in cls.parameters.values():
+        assert par.description and par.unit, f"{name}.{par.name}"
+
+
+def harness(name: str, direct: bool) -> injnet.Circuit:
+    """The component with each port tied to a chamber (hydraulic) or a mass (mechanical),
+    directly, or through an orifice / spring when the component fixes its port itself; each
+    electrical pin through a resistor to ground."""
+    c = injnet.Circuit(f"standard_{name}")
+    c.add("dut", name, **EXAMPLES[name])
+    for k, (port, decl) in enumerate(TYPES[name].ports.items()):
+        if decl.optional:
+            continue
+        if decl.domain is HYDRAULIC:
+            c.add(f"vol{k}", "chamber", volume="1 cm^3", p0=f"{100 + 10 * k} bar")
+            if direct:
+                c.connect(f"dut.{port}", f"vol{k}.port")
+            else:
+                c.add(f"via{k}", "orifice", d="0.1 mm", cd=0.7)
+                c.connect(f"dut.{port}", f"via{k}.a")
+                c.connect(f"via{k}.b", f"vol{k}.port")
+        elif decl.domain is MECHANICAL:
+            c.add(f"body{k}", "mass", m=1e-2, x0=1e-5 * k)
+            if direct:
+                c.connect(f"dut.{port}", f"body{k}.flange")
+            else:
+                c.add(f"via{k}", "spring", k=1e4)
+                c.connect(f"dut.{port}", f"via{k}.flange_a")
+                c.connect(f"via{k}.flange_b", f"body{k}.flange")
+        elif decl.domain is ELECTRICAL:
+            c.add(f"load{k}", "resistor", R=100.0)
+            c.add(f"gnd{k}", "ground")
+            c.connect(f"dut.{port}", f"load{k}.p")
+            c.connect(f"load{k}.n", f"gnd{k}.pin")
+    return c
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_standard_run(name):
+    try:
+        model = injnet.compile_circuit(harness(name, direct=True))
+    except injnet.StructureError:
+        model = injnet.compile_circuit(harness(name, direct=False))
+    assert model.p.shape[0] == len(model.p_names) == len(model.p_default)
+    res = injnet.simulate(model, t_end=1e-4, dt=1e-5)
+    for column, values in res.columns.items():
+        assert np.all(np.isfinite(values)), column

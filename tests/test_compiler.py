@@ -1,0 +1,137 @@
+"""The compiler: alias elimination, merged storage, structural errors that name culprits,
+late-bound parameters, sign conventions at nodes."""
+
+import numpy as np
+import pytest
+
+import injnet
+from injnet.core.errors import CircuitError, StructureError
+from tests.conftest import CONSTANT_FLUID, MODELS, circuit
+
+
+def test_control_volume_compiles_to_one_algebraic_unknown():
+    model = injnet.compile_circuit(injnet.load_circuit(MODELS / "control_volume.yaml"))
+    # node pressure of the chamber (ISO 4113 has no closed-form inverse); every flow and the
+    # rail's delivery are eliminated as explicit definitions
+    assert model.z_names == ["node[z.b].p"]
+    assert set(model.x_names) == {"z.m", "a.m", "node[z.b].m"}
+
+
+def test_constant_fluid_chamber_pressure_is_explicit():
+    model = injnet.compile_circuit(circuit(f"""
+    {CONSTANT_FLUID}
+    components:
+      feed: {{type: flow_source, mdot: 1 g/s}}
+      cv:   {{type: chamber, volume: 1 cm^3}}
+    connections: [[feed.port, cv.port]]
+    """))
+    assert model.z_names == [] and model.x_names == ["node[feed.port].m"]
+
+
+def test_chamber_directly_on_a_pressure_source_is_rejected_by_name():
+    with pytest.raises(StructureError, match=r"cv.*rail|rail.*cv"):
+        injnet.compile_circuit(circuit("""
+        components:
+          rail: {type: pressure_source, p: 100 MPa}
+          cv:   {type: chamber, volume: 1 mm^3}
+        connections: [[rail.port, cv.port]]
+        """))
+
+
+def test_two_pressure_sources_on_one_node_are_over_determined():
+    with pytest.raises(StructureError, match="over-determined.*set twice"):
+        injnet.compile_circuit(circuit("""
+        components:
+          a: {type: pressure_source, p: 100 MPa}
+          b: {type: tank}
+        connections: [[a.port, b.port]]
+        """))
+
+
+def test_massless_spring_under_a_force_is_static_equilibrium():
+    res = injnet.simulate(circuit("""
+    components:
+      spring: {type: spring, k: 1000, preload: 2 N}
+      push:   {type: force_source, F: 5 N}
+      ground: {type: fixed}
+    connections:
+      - [spring.flange_a, push.flange]
+      - [spring.flange_b, ground.flange]
+    """), t_end=1e-3)
+    # a (below) pushed in +x towards the fixed b: compression, F = +5 N
+    assert res["spring.F"][-1] == pytest.approx(5.0, rel=1e-9)
+
+
+def test_massless_node_with_a_damper_is_under_determined_and_named():
+    with pytest.raises(StructureError, match=r"under-determined.*node\[spring.flange_a\]"):
+        injnet.compile_circuit(circuit("""
+        components:
+          spring: {type: spring, k: 1000}
+          damper: {type: damper, c: 10}
+          push:   {type: force_source, F: 1 N}
+          ground: {type: fixed}
+        connections:
+          - [spring.flange_a, damper.flange_a, push.flange]
+          - [spring.flange_b, damper.flange_b, ground.flange]
+        """))
+
+
+def test_unconnected_port_is_named():
+    with pytest.raises(CircuitError, match=r"unconnected port.*a\.b"):
+        injnet.compile_circuit(circuit("""
+        components:
+          rail: {type: pressure_source, p: 1 MPa}
+          a:    {type: orifice, d: 1 mm, cd: 0.7}
+        connections: [[rail.port, a.a]]
+        """))
+
+
+def test_mixed_domains_on_one_node_are_rejected():
+    with pytest.raises(CircuitError, match="different domains"):
+        injnet.compile_circuit(circuit("""
+        components:
+          rail: {type: pressure_source, p: 1 MPa}
+          body: {type: mass, m: 1 kg}
+        connections: [[rail.port, body.flange]]
+        """))
+
+
+def test_parameters_bind_late_without_recompiling():
+    text = f"""
+    {CONSTANT_FLUID}
+    components:
+      rail: {{type: pressure_source, p: 100 MPa}}
+      z:    {{type: orifice, d: 0.25 mm, cd: 0.7}}
+      cv:   {{type: chamber, volume: 20 mm^3, p0: 1 bar}}
+    connections:
+      - [rail.port, z.a]
+      - [z.b, cv.port]
+    """
+    sim = injnet.Simulator(injnet.compile_circuit(circuit(text)))
+    late = sim.run(2e-4, parameters={"rail.p": 60e6, "z.d": 0.3e-3})
+    fresh = injnet.simulate(circuit(text.replace("100 MPa", "60 MPa").replace("0.25 mm", "0.3 mm")),
+                            t_end=2e-4)
+    assert np.allclose(late["cv.p"], fresh["cv.p"], rtol=1e-9)
+    assert len(sim._cache) == 1  # one integrator served the run
+
+
+def test_api_overrides_accept_units_and_recompile_when_structure_changes():
+    c = injnet.load_circuit(MODELS / "control_volume.yaml")
+    numeric = injnet.simulate(c, t_end=5e-4, overrides={"rail.p": "100 MPa"})
+    table = injnet.simulate(c, t_end=5e-4, overrides={"rail.p": [[0, "100 MPa"], [1, "100 MPa"]]})
+    assert np.allclose(numeric["cv.p"], table["cv.p"], rtol=1e-7)
+    with pytest.raises(CircuitError, match="no parameter 'pp'.*did you mean: p"):
+        injnet.simulate(c, overrides={"rail.pp": 1})
+    with pytest.raises(CircuitError, match="expected Pa"):
+        injnet.simulate(c, overrides={"rail.p": "3 mm"})
+
+
+def test_node_through_variables_sum_to_zero():
+    """Across equal, through sum zero, positive into the component: at the junction of z, cv
+    and a, the flows through z and a differ by exactly what the chamber stores."""
+    res = injnet.simulate(MODELS / "control_volume.yaml")
+    stored_rate = np.gradient(res["cv.m"], res.time)
+    inflow = res["z.mdot"] - res["a.mdot"]
+    mid = slice(20, -20)
+    scale = np.max(np.abs(res["z.mdot"]))
+    assert np.max(np.abs(stored_rate[mid] - inflow[mid])) < 0.02 * scale
