@@ -6,6 +6,8 @@ Pressure p [Pa] in, SI properties out. Each model's density and bulk modulus agr
 
 from __future__ import annotations
 
+import functools
+
 import casadi as ca
 import numpy as np
 
@@ -79,34 +81,48 @@ class ISO4113(Fluid):
     vapour_pressure = Parameter("Pa", "vapour pressure p_v (assumed, see docstring)",
                                 default=2e3, min=0)
 
-    def _k(self, coefficients: list[float]) -> ca.SX:
-        t_c = self.sym["temperature"] - 273.15
-        return sum(c * t_c**j for j, c in enumerate(coefficients))
-
-    def _bar(self, p: ca.SX) -> ca.SX:
-        return ca.fmax(p / _BAR, 1e-3)
-
     def rho(self, p: ca.SX) -> ca.SX:
         """The D17 density fit [kg/m^3]."""
-        k1, k2, k3, k4 = (self._k(c) for c in _K_RHO)
-        pb = self._bar(p)
-        return k1 + (1 - ca.exp(-pb / k2)) * k3 * pb**k4
+        return _iso4113_functions()["rho"](p, self.sym["temperature"])
 
     def E(self, p: ca.SX) -> ca.SX:  # noqa: N802
-        k1, k2, k3, k4 = (self._k(c) for c in _K_E)
-        pb = self._bar(p)
-        return (k1 + (1 - ca.exp(-pb / k2)) * k3 * pb**k4) * 1e6
+        return _iso4113_functions()["E"](p, self.sym["temperature"])
 
     def rho_storage(self, p: ca.SX) -> ca.SX:
-        p_ref = _BAR
-        half = (ca.fmax(p, 1e-3 * _BAR) - p_ref) / 2
-        integral = sum(w * half / self.E(p_ref + half * (x + 1))
-                       for x, w in zip(_GAUSS_X, _GAUSS_W))
-        return self.rho(ca.SX(p_ref)) * ca.exp(integral)
+        return _iso4113_functions()["rho_storage"](p, self.sym["temperature"])
 
     def nu(self, p: ca.SX) -> ca.SX:
-        k1, k2, k3 = (self._k(c) for c in _K_NU)
-        return (k1 + k2 * self._bar(p) ** k3) * _MM2_S
+        return _iso4113_functions()["nu"](p, self.sym["temperature"])
 
     def p_v(self) -> ca.SX:
         return self.sym["vapour_pressure"]
+
+
+@functools.cache
+def _iso4113_functions() -> dict[str, ca.Function]:
+    """D17–D19 as CasADi functions of (p [Pa], T [K]), built once: calling them on symbols
+    inlines the expressions in one C++ call instead of rebuilding them in Python."""
+    p, T = ca.SX.sym("p"), ca.SX.sym("T")
+    t_c = T - 273.15
+
+    def k(coefficients: list[float]) -> ca.SX:
+        return sum(c * t_c**j for j, c in enumerate(coefficients))
+
+    def fit(coefs: tuple, pressure: ca.SX) -> ca.SX:
+        k1, k2, k3, k4 = (k(c) for c in coefs)
+        pb = ca.fmax(pressure / _BAR, 1e-3)
+        return k1 + (1 - ca.exp(-pb / k2)) * k3 * pb**k4
+
+    def bulk(pressure: ca.SX) -> ca.SX:
+        return fit(_K_E, pressure) * 1e6
+
+    half = (ca.fmax(p, 1e-3 * _BAR) - _BAR) / 2
+    integral = sum(w * half / bulk(_BAR + half * (x + 1)) for x, w in zip(_GAUSS_X, _GAUSS_W))
+    n1, n2, n3 = (k(c) for c in _K_NU)
+    exprs = {
+        "rho": fit(_K_RHO, p),
+        "E": bulk(p),
+        "rho_storage": fit(_K_RHO, ca.SX(_BAR)) * ca.exp(integral),
+        "nu": (n1 + n2 * ca.fmax(p / _BAR, 1e-3) ** n3) * _MM2_S,
+    }
+    return {name: ca.Function(name, [p, T], [e]) for name, e in exprs.items()}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -13,7 +14,7 @@ from .io.yaml_loader import load_circuit
 from .solver.results import Results
 from .solver.simulate import Simulator
 
-__all__ = ["compile_circuit", "load_circuit", "simulate", "split_overrides"]
+__all__ = ["compile_circuit", "load_circuit", "simulate", "simulator_for", "split_overrides"]
 
 
 def split_overrides(circuit: Circuit, overrides: Mapping[str, object]) -> dict[str, object]:
@@ -40,36 +41,74 @@ def split_overrides(circuit: Circuit, overrides: Mapping[str, object]) -> dict[s
     return converted
 
 
+_CACHE_SIZE = 16
+_SIMULATORS: OrderedDict[tuple, Simulator] = OrderedDict()
+
+
+def _structure(circuit: Circuit) -> tuple:
+    """What a compiled DAE depends on beyond the numbers bound late: types, which parameters are
+    given, time tables (compiled in as constants), connections, fluid model."""
+    parts = []
+    for name, comp in circuit.components.items():
+        given = []
+        for key, value in sorted(comp.values.items()):
+            table = (tuple(value.times), tuple(value.values)) if isinstance(value, Table) else None
+            given.append((key, table))
+        parts.append((name, comp.type_name, tuple(given)))
+    return (circuit.name, circuit.fluid.model_name, tuple(parts), tuple(circuit.connections))
+
+
+def simulator_for(circuit: Circuit) -> Simulator:
+    """The Simulator of this circuit's structure, compiled once and reused while only
+    parameter values change (they are passed as numbers at run time)."""
+    key = _structure(circuit)
+    if key in _SIMULATORS:
+        _SIMULATORS.move_to_end(key)
+        return _SIMULATORS[key]
+    simulator = Simulator(compile_circuit(circuit))
+    _SIMULATORS[key] = simulator
+    if len(_SIMULATORS) > _CACHE_SIZE:
+        _SIMULATORS.popitem(last=False)
+    return simulator
+
+
+def _values(circuit: Circuit) -> dict[str, float]:
+    values = {f"fluid.{k}": v for k, v in circuit.fluid.values.items()}
+    for name, comp in circuit.components.items():
+        values.update({f"{name}.{k}": float(v) for k, v in comp.values.items()
+                       if not isinstance(v, Table)})
+    return values
+
+
 def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | None = None,
              dt: float | None = None, rtol: float | None = None,
              overrides: Mapping[str, object] | None = None) -> Results:
     """Simulate a circuit (object, file path, compiled model or simulator).
 
-    ``overrides`` {"comp.param": value} change parameters without editing the file. Values
-    that bind to parameters already in the compiled DAE are passed as numbers to the same
-    integrator; others (an optional parameter that was left out, a time table) recompile.
+    ``overrides`` {"comp.param": value} change parameters without editing the file. A circuit
+    is compiled once per structure: values that bind to parameters of the compiled DAE are
+    passed as numbers to the same integrator; a change of structure (an optional parameter
+    that was left out, a time table) compiles anew.
     """
     if isinstance(circuit, (str, Path)):
         circuit = load_circuit(circuit)
     overrides = dict(overrides or {})
-    numeric: dict[str, float] = {}
     if isinstance(circuit, Circuit):
         values = split_overrides(circuit, overrides)
-        model_circuit = circuit
         structural = {k: v for k, v in values.items() if isinstance(v, Table)
                       or k.split(".", 1)[0] != "fluid"
                       and k.split(".", 1)[1] not in circuit.components[k.split(".", 1)[0]].values}
         if structural:
-            model_circuit = circuit.with_overrides(structural)
-        numeric = {k: float(v) for k, v in values.items() if k not in structural}  # type: ignore[arg-type]
-        simulator = Simulator(compile_circuit(model_circuit))
-    elif isinstance(circuit, Model):
-        simulator = Simulator(circuit)
-        numeric = {k: float(v) for k, v in overrides.items()}  # type: ignore[arg-type]
+            circuit = circuit.with_overrides(structural)
+        simulator = simulator_for(circuit)
+        numeric = _values(circuit)
+        numeric.update({k: float(v) for k, v in values.items()  # type: ignore[arg-type]
+                        if k not in structural})
+        settings = circuit.settings
     else:
-        simulator = circuit
+        simulator = circuit if isinstance(circuit, Simulator) else Simulator(circuit)
         numeric = {k: float(v) for k, v in overrides.items()}  # type: ignore[arg-type]
-    settings = simulator.model.settings
+        settings = simulator.model.settings
     t_end = t_end if t_end is not None else settings.get("t_end")
     if t_end is None:
         raise CircuitError("no end time: pass t_end (CLI --t-end) or write simulation: {t_end: ...}")

@@ -350,10 +350,12 @@ class _Builder:
         (nodes joined to it through one component), so a chain of orifices starts in between.
         """
         guess: dict[str, ca.SX] = dict(self.z_start)
-        for key, expr in resolved.items():
-            guess.setdefault(key, ca.substitute(ca.substitute(expr, x, x0), self.t, ca.SX(0)))
         hyd = [n for n in nodes if n.domain is HYDRAULIC]
         p_name = {n.index: across[n.index]["p"].name() for n in hyd}
+        known = [k for k in p_name.values() if k in resolved and k not in guess]
+        if known:  # pressures set by sources or storage: their values at t = 0
+            at_start = ca.substitute([resolved[k] for k in known], [x, self.t], [x0, ca.SX(0)])
+            guess.update(zip(known, at_start))
         neighbours: dict[int, set[int]] = {n.index: set() for n in hyd}
         by_component: dict[str, list[int]] = {}
         for n in hyd:

@@ -42,7 +42,7 @@ class _Seq(list):
     line: int = 0
 
 
-class _Loader(yaml.SafeLoader):
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # C parser where available
     pass
 
 
@@ -76,7 +76,7 @@ def _line_of(data: Any, key: str, default: int) -> int:
 def parse_circuit(text: str, source: str = "<string>") -> Circuit:
     """Build a Circuit from YAML text; errors read "source:line: ..."."""
     try:
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506  (_Loader derives from SafeLoader)
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506  (a SafeLoader: no object tags)
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         line = f":{mark.line + 1}" if mark else ""

@@ -37,12 +37,7 @@ class Simulator:
         self._x0 = ca.Function("x0", [m.p], [x0])
         self._z0 = ca.Function("z0", [m.p], [m.z_guess])
         self._y = ca.Function("y", [m.t, x, m.z, m.p], [m.y])
-        self._rhs = ca.Function("rhs", [m.t, x, m.z, m.p], [ode])
-        self._consistent = None
-        if m.z.numel():
-            g = ca.Function("g", [m.z, ca.vertcat(m.t, x, m.p)], [m.alg])
-            self._consistent = ca.rootfinder("consistent", "newton", g,
-                                             {"error_on_fail": False, "max_iter": 100})
+        self._y_mapped: dict[int, ca.Function] = {}
         self._cache: dict[tuple, ca.Function] = {}
 
     def _integrator(self, t0: float, grid: np.ndarray, rtol: float, x_nominal: np.ndarray,
@@ -70,23 +65,24 @@ class Simulator:
         edges = [0.0, *corners, t_end]
         x = np.array(self._x0(p)).ravel()
         z = np.array(self._z0(p)).ravel()
-        if self._consistent is not None:
-            # consistent algebraic start: reported at t = 0 and handed to IDAS as its guess
-            solved = np.array(self._consistent(z, np.concatenate([[0.0], x, p]))).ravel()
-            if np.all(np.isfinite(solved)):
-                z = solved
         x_nominal = np.where(self._x_nominal > 0, self._x_nominal, np.maximum(np.abs(x), 1e-12))
-        times, xs, zs = [0.0], [x], [z]
+        tol = 1e-9 * t_end
+        times: list[float] = []
+        xs: list[np.ndarray] = []
+        zs: list[np.ndarray] = []
         started = _time.perf_counter()
         counts = {"nsteps": 0, "nfevals": 0, "njevals": 0, "netfails": 0, "nncfails": 0}
-        for t0, t1 in zip(edges, edges[1:]):
-            inner = grid[(grid > t0 + 1e-12 * t_end) & (grid < t1 - 1e-12 * t_end)]
-            seg = np.concatenate([inner, [t1]])
+        for k, (t0, t1) in enumerate(zip(edges, edges[1:])):
+            inner = grid[(grid > t0 + tol) & (grid < t1 - tol)]
+            # the first output is t0 itself: IDAS reports the consistent algebraic values there
+            seg = np.concatenate([[t0] if k == 0 else [], inner, [t1]])
+            on_grid = np.abs(grid - t1) <= tol
+            reported = np.concatenate([[0.0] if k == 0 else [], inner,
+                                       grid[on_grid][:1] if on_grid.any() else [np.nan]])
             F = self._integrator(t0, seg, rtol, x_nominal, max_step)
-            said = io.StringIO()  # SUNDIALS' own messages: kept for the error, not printed
+            said = io.StringIO()
             try:
-                with contextlib.redirect_stdout(said), contextlib.redirect_stderr(said):
-                    out = F(x0=x, z0=z, p=p)
+                out = _quiet(F, said, x0=x, z0=z, p=p)
             except RuntimeError as err:
                 raise self._failure(F, err, said.getvalue(), t0, seg, x, z, p, rtol,
                                     x_nominal, max_step) from None
@@ -94,8 +90,8 @@ class Simulator:
             for key in counts:
                 counts[key] += stats.get(key, 0) if key != "njevals" else stats.get("n_call_jacF", 0)
             xf, zf = np.array(out["xf"]), np.array(out["zf"])
-            keep = np.isin(seg, grid)
-            times += list(seg[keep])
+            keep = np.isfinite(reported)
+            times += list(reported[keep])
             xs += list(xf.T[keep])
             zs += list(zf.T[keep])
             x, z = xf[:, -1], zf[:, -1]
@@ -103,8 +99,10 @@ class Simulator:
         T = np.array(times)
         X, Z = np.array(xs).T, np.array(zs).T
         N = len(T)
-        Y = np.array(self._y.map(N)(T.reshape(1, -1), X, Z if Z.size else np.zeros((0, N)),
-                                   np.tile(p.reshape(-1, 1), (1, N))))
+        if N not in self._y_mapped:
+            self._y_mapped[N] = self._y.map(N)
+        Y = np.array(self._y_mapped[N](T.reshape(1, -1), X, Z if Z.size else np.zeros((0, N)),
+                                       np.tile(p.reshape(-1, 1), (1, N))))
         finite = np.isfinite(Y)
         if not finite.all():
             first = int(np.argmax(~finite.all(axis=0)))
@@ -133,11 +131,12 @@ class Simulator:
                 t_fail = float(F.stats().get("tcur", t0))
             except RuntimeError:
                 t_fail = t0
-        good = seg[seg < t_fail]
+        good = seg[(seg < t_fail) & (seg > t0)]
         x_last, z_last, t_last = x, z, t0
         if len(good):
             try:
-                out = self._integrator(t0, good, rtol, x_nominal, max_step)(x0=x, z0=z, p=p)
+                out = _quiet(self._integrator(t0, good, rtol, x_nominal, max_step), io.StringIO(),
+                             x0=x, z0=z, p=p)
                 x_last, z_last = np.array(out["xf"])[:, -1], np.array(out["zf"])[:, -1]
                 t_last = float(good[-1])
             except RuntimeError:
@@ -145,9 +144,18 @@ class Simulator:
         names = self.model.x_names
         culprits = ""
         if names:
-            rate = np.array(self._rhs(t_last, x_last, z_last, p)).ravel()
+            d = self._dae
+            rhs = ca.Function("rhs", [d["t"], d["x"], d["z"], d["p"]], [d["ode"]])
+            rate = np.array(rhs(t_last, x_last, z_last, p)).ravel()
             bad = [i for i in range(len(names)) if not np.isfinite(x_last[i] + rate[i])]
             order = bad or list(np.argsort(-np.abs(rate) / x_nominal)[:3])
             culprits = f"; fastest-changing states at t = {t_last:.6g} s: " + ", ".join(
                 f"{names[i]} = {x_last[i]:.4g} (d/dt {rate[i]:.3g})" for i in order)
         return SolverError(f"IDAS failed at t = {t_fail:.6g} s ({reason}){culprits}")
+
+
+def _quiet(F: ca.Function, sink: io.StringIO, **inputs: object) -> dict:
+    """Call an integrator with SUNDIALS' and CasADi's own messages caught in ``sink`` (they
+    reach the user through the SolverError instead)."""
+    with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+        return F(**inputs)

@@ -1,0 +1,43 @@
+"""Compile time against circuit size: a line of N chambers joined by orifices.
+
+Each cell adds one fluid volume (state) and one orifice (a cumulative-mass state), so N cells
+give 2N + 1 states. Prints compile time (circuit -> flat DAE) and integrator build + 1 ms run.
+
+Run: python benchmarks/bench_compile_scaling.py
+"""
+
+from __future__ import annotations
+
+import time
+
+import injnet
+
+
+def line(n: int) -> injnet.Circuit:
+    c = injnet.Circuit(f"line_{n}")
+    c.add("rail", "pressure_source", p="100 MPa")
+    previous = "rail.port"
+    for k in range(n):
+        c.add(f"o{k}", "orifice", d="0.5 mm", cd=0.7)
+        c.add(f"v{k}", "chamber", volume="10 mm^3", p0="1 bar")
+        c.connect(previous, f"o{k}.a")
+        c.connect(f"o{k}.b", f"v{k}.port")
+        previous = f"v{k}.port"
+    return c
+
+
+def main() -> None:
+    print(f"{'cells':>6} {'states':>7} {'algebraic':>9} {'compile [s]':>12} {'build+run [s]':>14}")
+    for n in (10, 50, 100, 200, 400):
+        circuit = line(n)
+        start = time.perf_counter()
+        model = injnet.compile_circuit(circuit)
+        compiled = time.perf_counter() - start
+        start = time.perf_counter()
+        injnet.simulate(model, t_end=1e-3, dt=1e-5)
+        ran = time.perf_counter() - start
+        print(f"{n:6d} {len(model.x_names):7d} {len(model.z_names):9d} {compiled:12.3f} {ran:14.3f}")
+
+
+if __name__ == "__main__":
+    main()
