@@ -80,9 +80,7 @@ class VoltageSource(_TwoPin):
     V = Parameter("V", "voltage V_p - V_n (constant or time table)", table=True)
 
     def equations(self, s):
-        s.u = s.p.V - s.n.V
-        s.p.i = s.i
-        s.n.i = -s.i
+        self.pins(s)
         s.residual(s.p.V - s.n.V - s.V)
 
 
