@@ -52,8 +52,10 @@ def _structure(circuit: Circuit) -> tuple:
     for name, comp in circuit.components.items():
         given = []
         for key, value in sorted(comp.values.items()):
-            table = (tuple(value.times), tuple(value.values)) if isinstance(value, Table) else None
-            given.append((key, table))
+            if isinstance(value, Table):
+                given.append((key, (tuple(value.times), tuple(value.values))))
+            else:
+                given.append((key, value if comp.parameters[key].structural else None))
         parts.append((name, comp.type_name, tuple(given)))
     return (circuit.name, circuit.fluid.model_name, tuple(parts), tuple(circuit.connections))
 
@@ -76,8 +78,17 @@ def _values(circuit: Circuit) -> dict[str, float]:
     values = {f"fluid.{k}": v for k, v in circuit.fluid.values.items()}
     for name, comp in circuit.components.items():
         values.update({f"{name}.{k}": float(v) for k, v in comp.values.items()
-                       if not isinstance(v, Table)})
+                       if not isinstance(v, Table) and not comp.parameters[k].structural})
     return values
+
+
+def _changes_structure(circuit: Circuit, key: str, value: object) -> bool:
+    comp_name, _, param = key.partition(".")
+    if comp_name == "fluid":
+        return False
+    comp = circuit.components[comp_name]
+    return (isinstance(value, Table) or param not in comp.values
+            or isinstance(comp.values[param], Table) or comp.parameters[param].structural)
 
 
 def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | None = None,
@@ -95,9 +106,7 @@ def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | N
     overrides = dict(overrides or {})
     if isinstance(circuit, Circuit):
         values = split_overrides(circuit, overrides)
-        structural = {k: v for k, v in values.items() if isinstance(v, Table)
-                      or k.split(".", 1)[0] != "fluid"
-                      and k.split(".", 1)[1] not in circuit.components[k.split(".", 1)[0]].values}
+        structural = {k: v for k, v in values.items() if _changes_structure(circuit, k, v)}
         if structural:
             circuit = circuit.with_overrides(structural)
         simulator = simulator_for(circuit)

@@ -169,6 +169,8 @@ class _Builder:
                 elif isinstance(value, Table):
                     parameters[key] = _table_expr(self.t, value)
                     self.records.breakpoints.update(float(v) for v in value.times)
+                elif comp.parameters[key].structural:
+                    parameters[key] = float(value)
                 else:
                     parameters[key] = self.parameter(f"{comp_name}.{key}", float(value))
             ports: dict[str, PortSymbols] = {}
@@ -203,6 +205,15 @@ class _Builder:
                                  variables=variables, time=self.t, fluid=fluid,
                                  records=self.records)
             comp.equations(s)
+            for sym, start, nominal, unit in self.records.new_states:
+                self._adopt_state(sym, start, nominal)
+                self.outputs.append((sym.name(), sym, unit))
+            for sym, nominal, unit, start in self.records.new_variables:
+                self.nominal[sym.name()] = nominal
+                self.z_start[sym.name()] = start
+                self.outputs.append((sym.name(), sym, unit))
+            self.records.new_states.clear()
+            self.records.new_variables.clear()
             for key in states:
                 if f"{comp_name}.{key}" not in self.records.derivatives:
                     raise CircuitError(f"component '{comp_name}' never sets the derivative of "
@@ -258,9 +269,11 @@ class _Builder:
         volume = sum((st.amounts["volume"] for st in own), ca.SX(0))
         m0 = sum((fluid.rho_storage(st.amounts.get("p0") if st.amounts.get("p0") is not None else p0s[0])
                   * st.amounts["volume"] for st in own), ca.SX(0))
+        m0 = ca.substitute(m0, p, p0s[0])  # volumes that breathe with pressure start at p0
         mass = self.state(f"node[{node.name}].m", m0, 0.0)
+        drawn = sum((st.amounts.get("mdot", 0) for st in own), ca.SX(0))
         self.records.derivatives[mass.name()] = Definition(
-            mass, -sum(flows, ca.SX(0)), f"mass balance of node {node.describe()}")
+            mass, -sum(flows, ca.SX(0)) - drawn, f"mass balance of node {node.describe()}")
         p_explicit = fluid.p_from_rho(mass / volume)
         if p_explicit is not None:
             self.records.define(p, p_explicit, f"fluid volume ({names})")
@@ -306,6 +319,10 @@ class _Builder:
         def sub(exprs: list[ca.SX]) -> list[ca.SX]:
             return ca.substitute(exprs, defined_syms, defined_vals) if exprs else []
 
+        missing = [s.name() for s in self.states if s.name() not in rec.derivatives]
+        if missing:
+            raise CircuitError(f"no derivative given for the state{'s' if len(missing) > 1 else ''} "
+                               f"{', '.join(missing)}")
         ders = [rec.derivatives[s.name()] for s in self.states]
         ode = sub([d.expr for d in ders])
         alg = sub([e for e, _ in residuals])

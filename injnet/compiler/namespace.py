@@ -44,6 +44,9 @@ class Records:
     storages: list[Storage] = field(default_factory=list)
     breakpoints: set[float] = field(default_factory=set)
     conflicts: list[str] = field(default_factory=list)
+    #: states and variables a component creates while writing its equations (indexed ones)
+    new_states: list[tuple[ca.SX, ca.SX, float, str]] = field(default_factory=list)
+    new_variables: list[tuple[ca.SX, float, str, ca.SX]] = field(default_factory=list)
 
     def define(self, symbol: ca.SX, expr: Any, origin: str) -> None:
         key = symbol.name()
@@ -126,6 +129,27 @@ class ComponentSymbols:
                                  "variable (states take s.der.<name> = ...)")
         self._records.define(self._variables[name], expr, f"{self._component.name}.{name}")
 
+    def add_state(self, name: str, unit: str, nominal: float, start: Any) -> ca.SX:
+        """A state created in ``equations`` (for indexed parts such as pipe cells); its
+        derivative is set with ``s.set_derivative(state, expr)``."""
+        sym = ca.SX.sym(f"{self._component.name}.{name}")
+        self._records.new_states.append((sym, ca.SX(start), nominal, unit))
+        return sym
+
+    def add_variable(self, name: str, unit: str, nominal: float = 1.0, start: Any = 0.0) -> ca.SX:
+        """A result variable created in ``equations``; define it with ``s.let(var, expr)`` or
+        leave it an algebraic unknown fixed by residuals (``start`` guesses it)."""
+        sym = ca.SX.sym(f"{self._component.name}.{name}")
+        self._records.new_variables.append((sym, nominal, unit, ca.SX(start)))
+        return sym
+
+    def let(self, variable: ca.SX, expr: Any) -> None:
+        self._records.define(variable, expr, variable.name())
+
+    def set_derivative(self, state: ca.SX, expr: Any) -> None:
+        self._records.derivatives[state.name()] = Definition(state, ca.SX(expr),
+                                                             f"{state.name()}.der")
+
     def residual(self, expr: Any) -> None:
         """Add the implicit equation 0 = expr."""
         self._records.residuals.append((ca.SX(expr), self._component.name))
@@ -133,8 +157,9 @@ class ComponentSymbols:
     def store(self, port: PortSymbols, **amounts: Any) -> None:
         """Put storage on the node of ``port``.
 
-        hydraulic: ``volume`` [m^3] (may depend on positions), ``p0`` [Pa] initial pressure or
-        None to take the node's; mechanical: ``mass`` [kg], ``force`` [N] extra force on the
+        hydraulic: ``volume`` [m^3] (may depend on positions and pressure), ``p0`` [Pa] initial
+        pressure or None to take the node's, ``mdot`` [kg/s] a flow the component draws from the
+        node besides its storage (a pipe's first segment); mechanical: ``mass`` [kg], ``force`` [N] extra force on the
         mass in +x (e.g. end stops), ``x0`` [m], ``v0`` [m/s].
         """
         if not port.connected:

@@ -33,6 +33,8 @@ class Parameter:
     ``optional`` parameters may be left out (they select a variant of the model);
     ``table`` parameters also accept a time table ``[[t0, v0], [t1, v1], ...]``.
     ``exclusive_min`` makes ``min`` a strict bound (e.g. a volume must be > 0).
+    ``structural`` parameters shape the equations (a number of cells): they are numbers at
+    compile time, and changing one compiles the circuit anew.
     """
 
     unit: str
@@ -43,6 +45,7 @@ class Parameter:
     exclusive_min: bool = False
     optional: bool = False
     table: bool = False
+    structural: bool = False
     name: str = field(default="", compare=False)
 
     def __set_name__(self, owner: type, name: str) -> None:

@@ -1,0 +1,107 @@
+"""Pipes: 1-D isothermal compressible flow in a line of finite volumes (D14–D16)."""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+from injnet.core.component import Component
+from injnet.core.declarations import Parameter
+from injnet.core.errors import CircuitError
+from injnet.core.ports import HydraulicPort
+
+
+def wall_friction(mdot: ca.SX, rho: ca.SX, nu: ca.SX, d: float | ca.SX, area: ca.SX) -> ca.SX:
+    """Steady wall friction per unit length, as a force on the mass flow [N/m = kg/(s^2)]:
+    A 4 tau_w / d with the friction factor f = max(64/Re, 0.316 Re^-0.25) (D6).
+
+    Laminar: 32 nu mdot / d^2; Blasius: f rho u|u| A / (2 d). The larger one holds, which is
+    D6's max written on the forces (finite at Re = 0, continuous at the crossover Re ~ 1190).
+    """
+    u = mdot / (rho * area)
+    laminar = 32 * nu * mdot / d**2
+    reynolds = ca.fabs(u) * d / nu
+    turbulent = 0.316 * (reynolds + 1e-12) ** -0.25 * rho * u * ca.fabs(u) * area / (2 * d)
+    return ca.if_else(ca.fabs(laminar) > ca.fabs(turbulent), laminar, turbulent)
+
+
+class Pipe(Component):
+    """1-D isothermal compressible pipe, staggered finite volumes (D14–D16).
+
+    N segments of length L/N carry the mass flows (momentum, D14 without the convective term,
+    which is of the order of the Mach number): d(mdot)/dt = A (p_k - p_k+1)/dx - A 4 tau_w/d,
+    tau_w from steady friction (``wall_friction``, D6). N + 1 pressure points hold the mass
+    (d m_k/dt = inflow - outflow, m_k = rho(p_k) V_k); the two end points are half cells that
+    sit on the ports' nodes, so a chamber joined to an end merges with it (a reservoir is a
+    large chamber). Wall elasticity (D15–D16, ends held: K_p = 1 - nu_p^2) makes each cell's
+    volume grow with pressure, V = V0 (1 + K_p d/(E_p t) (p - p0)), which gives the wave speed
+    c = c_l / sqrt(1 + K_p (E_l/E_p)(d/t)). Rigid wall when the thickness is left out.
+    Single phase: not valid with cavitation.
+
+    Parameters: L [m] length, d [m] inner diameter, N [1] segments, wall_thickness [m]
+    (optional), E_wall [Pa] Young's modulus (steel), poisson [1] Poisson ratio (steel),
+    p0 [Pa] initial pressure, mdot0 [kg/s] initial mass flow a -> b in every segment.
+    Ports: a, b (hydraulic).
+    Variables: p[k] [Pa] pressure at point k = 0..N (0 at a), u[j] [m/s] mean velocity and
+    mdot[j] [kg/s] mass flow of segment j = 0..N-1 (a -> b), m[k] [kg] mass of inner cells.
+    """
+
+    type_name = "pipe"
+    a = HydraulicPort("end at x = 0")
+    b = HydraulicPort("end at x = L")
+    L = Parameter("m", "length", min=0, exclusive_min=True)
+    d = Parameter("m", "inner diameter", min=0, exclusive_min=True)
+    N = Parameter("1", "number of segments", default=20, min=1, max=2000, structural=True)
+    wall_thickness = Parameter("m", "wall thickness (rigid wall if left out)", min=0,
+                               exclusive_min=True, optional=True)
+    E_wall = Parameter("Pa", "Young's modulus of the wall (default: steel)", default=2.1e11,
+                       min=0, exclusive_min=True)
+    poisson = Parameter("1", "Poisson ratio of the wall (default: steel)", default=0.3, min=0,
+                        max=0.5)
+    p0 = Parameter("Pa", "initial pressure", default=1e5, min=0)
+    mdot0 = Parameter("kg/s", "initial mass flow a -> b", default=0.0)
+
+    def check(self):
+        if int(self.values["N"]) != self.values["N"]:
+            raise CircuitError("N must be a whole number of segments")
+
+    def equations(self, s):
+        n = int(s.N)
+        area = math.pi / 4 * s.d**2
+        dx = s.L / n
+        if s.wall_thickness is not None:
+            compliance = (1 - s.poisson**2) * s.d / (s.E_wall * s.wall_thickness)  # D15–D16
+        else:
+            compliance = 0
+
+        def volume(length, p):
+            return area * length * (1 + compliance * (p - s.p0))
+
+        fluid = s.fluid
+        p, masses = [s.a.p], []
+        for k in range(1, n):
+            p_k = s.add_variable(f"p[{k}]", "Pa", nominal=1e7, start=s.p0)
+            m_k = s.add_state(f"m[{k}]", "kg", nominal=0.0,
+                              start=fluid.rho_storage(s.p0) * volume(dx, s.p0))
+            # the cell's state equation, written as a pressure (as for node storage)
+            s.residual(fluid.E(p_k) * ca.log(m_k / (volume(dx, p_k) * fluid.rho_storage(p_k))))
+            p.append(p_k)
+            masses.append(m_k)
+        p.append(s.b.p)
+        s.let(s.add_variable("p[0]", "Pa", 1e7), s.a.p)
+        s.let(s.add_variable(f"p[{n}]", "Pa", 1e7), s.b.p)
+
+        flows = []
+        for j in range(n):
+            mdot = s.add_state(f"mdot[{j}]", "kg/s", nominal=1e-2, start=s.mdot0)
+            p_mean = (p[j] + p[j + 1]) / 2
+            rho, nu = fluid.rho(p_mean), fluid.nu(p_mean)
+            s.set_derivative(mdot, area * (p[j] - p[j + 1]) / dx
+                             - wall_friction(mdot, rho, nu, s.d, area))
+            s.let(s.add_variable(f"u[{j}]", "m/s"), mdot / (rho * area))
+            flows.append(mdot)
+        for k, m_k in enumerate(masses, start=1):
+            s.set_derivative(m_k, flows[k - 1] - flows[k])
+        s.store(s.a, volume=volume(dx / 2, s.a.p), p0=s.p0, mdot=flows[0])
+        s.store(s.b, volume=volume(dx / 2, s.b.p), p0=s.p0, mdot=-flows[-1])

@@ -1,0 +1,127 @@
+"""The 1-D pipe against water-hammer theory and steady pipe friction."""
+
+import math
+
+import numpy as np
+import pytest
+
+from tests.conftest import run
+
+RHO0, E_L, NU = 830.0, 1.5e9, 2.5e-6
+FLUID = f"fluid: {{model: constant, density: {RHO0}, bulk_modulus: {E_L}, viscosity: {NU}}}"
+
+
+def rho(p: float) -> float:
+    return RHO0 * math.exp((p - 1e5) / E_L)
+
+
+def wave_speed(d: float, t: float | None, e_wall: float = 2.1e11, poisson: float = 0.3) -> float:
+    """D15–D16, by hand: c = c_l / sqrt(1 + K_p (E_l / E_p)(d / t)), K_p = 1 - nu_p^2."""
+    c_l = math.sqrt(E_L / rho(10e6))
+    return c_l if t is None else c_l / math.sqrt(1 + (1 - poisson**2) * E_L / e_wall * d / t)
+
+
+def hammer(n: int, wall: str = "wall_thickness: 2 mm", length: float = 3.0):
+    hole = math.pi / 4 * 1e-3**2
+    mdot0 = 0.7 * hole * math.sqrt(2 * rho(10e6) * (10e6 - 1e5))
+    res = run(f"""
+    {FLUID}
+    components:
+      reservoir: {{type: chamber, volume: 1 m^3, p0: 10 MPa}}
+      line: {{type: pipe, L: {length} m, d: 10 mm, N: {n}, {wall}, p0: 10 MPa, mdot0: {mdot0}}}
+      valve: {{type: orifice, cd: 0.7, area: [[0, {hole}], [2 ms, {hole}], [2.05 ms, 0]]}}
+      tank: {{type: tank}}
+    connections:
+      - [reservoir.port, line.a]
+      - [line.b, valve.a]
+      - [valve.b, tank.port]
+    """, t_end=0.03, dt=5e-6)
+    v0 = mdot0 / (rho(10e6) * math.pi / 4 * 0.01**2)
+    return res, v0, f"line.p[{n}]"
+
+
+def plateau_rise(res, column: str, c: float, length: float) -> float:
+    """Mean pressure rise at the valve between the closure and the return of the wave."""
+    t = res.time
+    window = (t > 2.05e-3 + 0.3 * 2 * length / c) & (t < 2.05e-3 + 0.9 * 2 * length / c)
+    return float(np.mean(res[column][window]) - 10e6)
+
+
+def period(res, column: str, amplitude: float = 5e5) -> float:
+    """Mean period of the pressure at the valve, from upward mean crossings, each counted only
+    after the signal has been below -amplitude/2 (so the ripple of a front is not a crossing)."""
+    t, p = res.time, res[column] - 10e6
+    crossings, armed = [], False
+    for k in range(int(np.searchsorted(t, 2.1e-3)), len(t)):
+        armed = armed or p[k] < -0.5 * amplitude
+        if armed and p[k - 1] < 0 <= p[k]:
+            crossings.append(t[k - 1] - p[k - 1] * (t[k] - t[k - 1]) / (p[k] - p[k - 1]))
+            armed = False
+    assert len(crossings) >= 2
+    return float(np.mean(np.diff(crossings)))
+
+
+@pytest.mark.parametrize("n", [50, 100])
+def test_water_hammer_rise_is_joukowsky_and_period_is_4L_over_c(n):
+    res, v0, column = hammer(n)
+    c = wave_speed(0.01, 2e-3)
+    assert plateau_rise(res, column, c, 3.0) == pytest.approx(rho(10e6) * c * v0, rel=0.02)
+    assert period(res, column) == pytest.approx(4 * 3.0 / c, rel=0.01)
+
+
+def test_rigid_wall_rings_at_the_liquid_sound_speed():
+    res, v0, column = hammer(50, wall="E_wall: 210 GPa")
+    c = wave_speed(0.01, None)
+    assert period(res, column) == pytest.approx(4 * 3.0 / c, rel=0.01)
+    # the elastic wall is 1.6 % slower: the two differ by more than the 1 % tolerance
+    assert c / wave_speed(0.01, 2e-3) > 1.015
+
+
+def test_pipe_conserves_mass():
+    """Sealed at b after closure: the line's mass (inner cells plus the half cell at b) changes
+    only by what its first segment draws from the reservoir, minus what left through the
+    valve before it shut."""
+    res, _, _ = hammer(20)
+    t = res.time
+    inner = sum(res[f"line.m[{k}]"] for k in range(1, 20))
+    p_b = res["line.p[20]"]
+    half_b = np.array([rho(p) for p in p_b]) * math.pi / 4 * 0.01**2 * 3.0 / 40 \
+        * (1 + 0.91 * 0.01 / (2.1e11 * 2e-3) * (p_b - 10e6))
+    first = res["line.mdot[0]"]
+    entered = np.concatenate([[0], np.cumsum(0.5 * (first[1:] + first[:-1]) * np.diff(t))])
+    balance = (inner + half_b) - (inner[0] + half_b[0]) - (entered - res["valve.m"])
+    # trapezoidal integration of the sampled inflow is the only approximation here
+    assert np.max(np.abs(balance)) < 1e-4 * np.max(np.abs(entered))
+def steady_flow(d: float, length: float, dp: float, mdot_guess: float) -> float:
+    res = run(f"""
+    {FLUID}
+    components:
+      up:   {{type: chamber, volume: 1e4 m^3, p0: {1e6 + dp} Pa}}
+      line: {{type: pipe, L: {length} m, d: {d} m, N: 10, p0: {1e6 + dp / 2} Pa,
+              mdot0: {mdot_guess}}}
+      down: {{type: chamber, volume: 1e4 m^3, p0: 1 MPa}}
+    connections:
+      - [up.port, line.a]
+      - [line.b, down.port]
+    """, t_end=0.2, dt=1e-3)
+    return float(res["line.mdot[5]"][-1])
+
+
+def test_laminar_pipe_flow_is_hagen_poiseuille():
+    d, length, dp = 1e-3, 1.0, 1e4
+    mu = rho(1e6 + dp / 2) * NU
+    q = math.pi * d**4 * dp / (128 * mu * length)
+    mdot = q * rho(1e6 + dp / 2)
+    assert q / (math.pi / 4 * d**2) * d / NU < 2000  # laminar
+    assert steady_flow(d, length, dp, mdot) == pytest.approx(mdot, rel=0.01)
+
+
+def test_turbulent_pipe_flow_follows_blasius():
+    d, length, dp = 0.01, 3.0, 1e5
+    density = rho(1e6 + dp / 2)
+    v = 1.0
+    for _ in range(50):  # dp = 0.316 Re^-0.25 (L/d) rho v^2 / 2, solved for v
+        v = math.sqrt(2 * dp / (0.316 * (v * d / NU) ** -0.25 * length / d * density))
+    mdot = density * v * math.pi / 4 * d**2
+    assert v * d / NU > 4000
+    assert steady_flow(d, length, dp, mdot) == pytest.approx(mdot, rel=0.01)
