@@ -24,6 +24,7 @@ EXAMPLES = {
     "mass": {"m": 1e-3, "x_min": -1e-3, "x_max": 1e-3},
     "orifice": {"d": "0.2 mm", "cd": 0.7},
     "piston": {"D_p": "4 mm"},
+    "pipe": {"L": "1 m", "d": "5 mm", "N": 5, "p0": "100 bar"},
     "position_source": {"x": [[0, 0], ["1 ms", "0.1 mm"]]},
     "pressure_source": {"p": "10 MPa"},
     "seat_valve": {"d": "1 mm"},

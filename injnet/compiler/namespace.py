@@ -136,7 +136,8 @@ class ComponentSymbols:
         self._records.new_states.append((sym, ca.SX(start), nominal, unit))
         return sym
 
-    def add_variable(self, name: str, unit: str, nominal: float = 1.0, start: Any = 0.0) -> ca.SX:
+    def add_variable(self, name: str, unit: str, nominal: float = 1.0,
+                     start: Any = 0.0) -> ca.SX:
         """A result variable created in ``equations``; define it with ``s.let(var, expr)`` or
         leave it an algebraic unknown fixed by residuals (``start`` guesses it)."""
         sym = ca.SX.sym(f"{self._component.name}.{name}")
@@ -159,8 +160,8 @@ class ComponentSymbols:
 
         hydraulic: ``volume`` [m^3] (may depend on positions and pressure), ``p0`` [Pa] initial
         pressure or None to take the node's, ``mdot`` [kg/s] a flow the component draws from the
-        node besides its storage (a pipe's first segment); mechanical: ``mass`` [kg], ``force`` [N] extra force on the
-        mass in +x (e.g. end stops), ``x0`` [m], ``v0`` [m/s].
+        node besides its storage (a pipe's first segment); mechanical: ``mass`` [kg],
+        ``force`` [N] extra force on the mass in +x (e.g. end stops), ``x0`` [m], ``v0`` [m/s].
         """
         if not port.connected:
             raise CircuitError(f"{self._component.name}: storage on an unconnected port")
