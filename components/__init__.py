@@ -4,6 +4,6 @@ Importing this package registers every component type and fluid model; ``injnet
 list-components`` prints the catalogue generated from their declarations.
 """
 
-from . import electrical, fluids, hydraulic, mechanical, pipes, sources
+from . import electrical, fluids, hydraulic, mechanical, pipes, sources, valves
 
-__all__ = ["electrical", "fluids", "hydraulic", "mechanical", "pipes", "sources"]
+__all__ = ["electrical", "fluids", "hydraulic", "mechanical", "pipes", "sources", "valves"]

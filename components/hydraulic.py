@@ -48,30 +48,18 @@ def _signed_sqrt(dp: ca.SX, dp_lin: ca.SX) -> ca.SX:
     return ca.if_else(ca.fabs(dp) < dp_lin, inner, outer)
 
 
-class Orifice(Component):
-    """Turbulent orifice, n equal holes, flow from a to b (D4).
+class Restriction(Component):
+    """Partial base of turbulent restrictions a -> b: the orifice law D4 and its discharge
+    coefficient, constant or flow-number (P23–P24); subclasses give the flow area.
 
-    mdot = mu A sqrt(2 rho |dp|) sign(dp), rho at the upstream pressure, A = n * (pi d^2/4 or
-    area). The discharge coefficient mu is either constant (``cd``; smoothed inside
-    |dp| < dp_lin by a C1 cubic) or the flow-number model P23–P24 (``cd_max``,
-    ``lambda_crit``): lambda = (D_h/nu) sqrt(2|dp|/rho), mu = cd_max tanh(2 lambda/lambda_crit),
-    which is linear (laminar) through dp = 0. D_h is the hole diameter.
-
-    Parameters: d [m] or area [m^2] (one hole; a time table models a valve opening),
-    n [1] holes, cd [1] or cd_max [1] with lambda_crit [1], dp_lin [Pa] smoothing band of the
-    constant-cd law.
-    Ports: a, b (hydraulic).
-    Variables: mdot [kg/s] a->b, q [m^3/s] volume flow a->b (upstream density), dp [Pa]
-    p_a - p_b, mu [1] discharge coefficient, lam [1] flow number. State: m [kg] mass passed a->b.
+    mdot = mu A sqrt(2 rho |dp|) sign(dp), rho at the upstream pressure. Constant ``cd`` is
+    smoothed inside |dp| < dp_lin by a C1 cubic; the flow-number model
+    lambda = (D_h/nu) sqrt(2|dp|/rho), mu = cd_max tanh(2 lambda/lambda_crit) is linear
+    (laminar) through dp = 0 by itself.
     """
 
-    type_name = "orifice"
     a = HydraulicPort("inlet (positive flow leaves it towards b)")
     b = HydraulicPort("outlet")
-    d = Parameter("m", "hole diameter", min=0, exclusive_min=True, optional=True)
-    area = Parameter("m^2", "flow area of one hole (instead of d; constant or time table)",
-                     min=0, optional=True, table=True)
-    n = Parameter("1", "number of holes", default=1, min=1)
     cd = Parameter("1", "constant discharge coefficient", min=0, max=1, optional=True)
     cd_max = Parameter("1", "flow-number model: asymptotic discharge coefficient", min=0, max=1,
                        optional=True)
@@ -87,13 +75,10 @@ class Orifice(Component):
     m = State("kg", "mass passed from a to b since t = 0", nominal=1e-6)
 
     def check(self):
-        self.exactly_one_of(("d",), ("area",))
         self.exactly_one_of(("cd",), ("cd_max", "lambda_crit"))
 
-    def equations(self, s):
-        hole = math.pi / 4 * s.d**2 if s.d is not None else s.area
-        d_h = s.d if s.d is not None else ca.sqrt(4 * ca.fmax(s.area, 0) / math.pi)
-        A = s.n * hole
+    def flow(self, s, area: ca.SX, d_h: ca.SX) -> ca.SX:
+        """Write the flow through ``area`` (hydraulic diameter ``d_h``); returns rho upstream."""
         s.dp = s.a.p - s.b.p
         p_up = ca.fmax(s.a.p, s.b.p)
         rho, nu = s.fluid.rho(p_up), s.fluid.nu(p_up)
@@ -101,14 +86,45 @@ class Orifice(Component):
         s.lam = d_h / nu * ca.sqrt(2 / rho) * root
         if s.cd is not None:
             s.mu = s.cd
-            s.mdot = s.cd * A * ca.sqrt(2 * rho) * _signed_sqrt(s.dp, s.dp_lin)
+            s.mdot = s.cd * area * ca.sqrt(2 * rho) * _signed_sqrt(s.dp, s.dp_lin)
         else:
             s.mu = s.cd_max * ca.tanh(2 * s.lam / s.lambda_crit)
-            s.mdot = s.mu * A * ca.sqrt(2 * rho) * s.dp / root
+            s.mdot = s.mu * area * ca.sqrt(2 * rho) * s.dp / root
         s.q = s.mdot / rho
         s.a.mdot = s.mdot
         s.b.mdot = -s.mdot
         s.der.m = s.mdot
+        return rho
+
+
+class Orifice(Restriction):
+    """Turbulent orifice, n equal holes, flow from a to b (D4).
+
+    The flow law and discharge coefficient are those of ``Restriction``: constant cd, or the
+    flow-number model P23–P24 with D_h the hole diameter. A = n * (pi d^2/4 or area).
+
+    Parameters: d [m] or area [m^2] (one hole; a time table models a valve opening),
+    n [1] holes, cd [1] or cd_max [1] with lambda_crit [1], dp_lin [Pa] smoothing band of the
+    constant-cd law.
+    Ports: a, b (hydraulic).
+    Variables: mdot [kg/s] a->b, q [m^3/s] volume flow a->b (upstream density), dp [Pa]
+    p_a - p_b, mu [1] discharge coefficient, lam [1] flow number. State: m [kg] mass passed a->b.
+    """
+
+    type_name = "orifice"
+    d = Parameter("m", "hole diameter", min=0, exclusive_min=True, optional=True)
+    area = Parameter("m^2", "flow area of one hole (instead of d; constant or time table)",
+                     min=0, optional=True, table=True)
+    n = Parameter("1", "number of holes", default=1, min=1)
+
+    def check(self):
+        super().check()
+        self.exactly_one_of(("d",), ("area",))
+
+    def equations(self, s):
+        hole = math.pi / 4 * s.d**2 if s.d is not None else s.area
+        d_h = s.d if s.d is not None else ca.sqrt(4 * ca.fmax(s.area, 0) / math.pi)
+        self.flow(s, s.n * hole, d_h)
 
 
 class LaminarLeak(Component):
@@ -198,45 +214,3 @@ class Piston(Component):
         s.F = s.orientation * s.port.p * A
         s.flange.F = -s.F
 
-
-class SeatValve(Component):
-    """Poppet on a flat-faced seat, a simple lift law: the valve of a check valve.
-
-    Flow area A(x) = pi d x for lift x > 0 (the curtain), capped by the seat bore pi d^2/4 and
-    zero when seated; flow a -> b as in ``orifice`` (constant cd, upstream density). The
-    pressure difference acts on the seat bore and opens the poppet in +x:
-    F = (p_a - p_b) pi d^2 / 4. The lift is x - x_seat of the flange. Jet and flow forces are
-    neglected; for conical seats with those forces use the poppet models of the next release.
-
-    Parameters: d [m] seat diameter, cd [1] discharge coefficient, x_seat [m] flange position
-    when seated, dp_lin [Pa] smoothing band (as in orifice).
-    Ports: a (inlet, under the poppet), b (outlet), flange (the poppet).
-    Variables: mdot [kg/s] a->b, A [m^2] flow area, F [N] pressure force on the poppet in +x.
-    State: m [kg] mass passed a->b.
-    """
-
-    type_name = "seat_valve"
-    a = HydraulicPort("inlet, under the poppet")
-    b = HydraulicPort("outlet")
-    flange = Flange("the poppet (lift towards +x)")
-    d = Parameter("m", "seat diameter", min=0, exclusive_min=True)
-    cd = Parameter("1", "discharge coefficient", default=0.7, min=0, max=1)
-    x_seat = Parameter("m", "flange position when seated", default=0.0)
-    dp_lin = Parameter("Pa", "half-width of the smoothed band around dp = 0", default=1e3,
-                       min=0, exclusive_min=True)
-    mdot = Variable("kg/s", "mass flow from a to b", nominal=1e-2)
-    A = Variable("m^2", "flow area", nominal=1e-7)
-    F = Variable("N", "pressure force on the poppet, +x", nominal=1e2)
-    m = State("kg", "mass passed from a to b since t = 0", nominal=1e-6)
-
-    def equations(self, s):
-        seat = math.pi / 4 * s.d**2
-        lift = ca.fmax(s.flange.x - s.x_seat, 0)
-        s.A = ca.fmin(math.pi * s.d * lift, seat)
-        rho = s.fluid.rho(ca.fmax(s.a.p, s.b.p))
-        s.mdot = s.cd * s.A * ca.sqrt(2 * rho) * _signed_sqrt(s.a.p - s.b.p, s.dp_lin)
-        s.a.mdot = s.mdot
-        s.b.mdot = -s.mdot
-        s.F = (s.a.p - s.b.p) * seat
-        s.flange.F = -s.F
-        s.der.m = s.mdot

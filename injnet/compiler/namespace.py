@@ -54,7 +54,7 @@ class Records:
             first = self.definitions[key].origin
             self.conflicts.append(f"'{key}' is set twice: by {first} and by {origin}")
             return
-        self.definitions[key] = Definition(symbol, ca.SX(expr), origin)
+        self.definitions[key] = Definition(symbol, ca.densify(ca.SX(expr)), origin)
 
 
 class PortSymbols:
@@ -99,7 +99,7 @@ class DerivativeSymbols:
         if name not in self._states:
             raise AttributeError(f"{self._owner} has no state '{name}'")
         self._records.derivatives[f"{self._owner}.{name}"] = Definition(
-            self._states[name], ca.SX(expr), f"{self._owner}.der.{name}")
+            self._states[name], ca.densify(ca.SX(expr)), f"{self._owner}.der.{name}")
 
 
 class ComponentSymbols:
@@ -148,12 +148,12 @@ class ComponentSymbols:
         self._records.define(variable, expr, variable.name())
 
     def set_derivative(self, state: ca.SX, expr: Any) -> None:
-        self._records.derivatives[state.name()] = Definition(state, ca.SX(expr),
+        self._records.derivatives[state.name()] = Definition(state, ca.densify(ca.SX(expr)),
                                                              f"{state.name()}.der")
 
     def residual(self, expr: Any) -> None:
         """Add the implicit equation 0 = expr."""
-        self._records.residuals.append((ca.SX(expr), self._component.name))
+        self._records.residuals.append((ca.densify(ca.SX(expr)), self._component.name))
 
     def store(self, port: PortSymbols, **amounts: Any) -> None:
         """Put storage on the node of ``port``.
