@@ -37,6 +37,10 @@ EXAMPLES = {
     "capacitor": {"C": 1e-6},
     "voltage_source": {"V": 5.0},
     "current_source": {"I": 0.1},
+    "piezo_stack": {"N": 300, "t": "80 um", "A": "49 mm^2", "d33": 6e-10, "E": "50 GPa",
+                    "C": "5 uF", "c": 2000},
+    "voltage_pulse": {"V_max": 10, "t_rise": 1e-5, "t_hold": 1e-5, "t_fall": 1e-5},
+    "peak_and_hold": {"i_peak": 1, "t_peak": 2e-5, "i_hold": 0.5, "ET": 5e-5},
 }
 
 

@@ -46,9 +46,16 @@ class Model:
     x_nominal: np.ndarray
     z_nominal: np.ndarray
     p_default: np.ndarray
-    breakpoints: list[float]
+    breakpoints: ca.SX  # instants of input corners, expressions of p
     settings: dict[str, float] = field(default_factory=dict)
     nodes: list[Node] = field(default_factory=list)
+
+    def breakpoint_times(self, p: np.ndarray) -> list[float]:
+        """The sorted instants of input corners for parameter values ``p``."""
+        if not self.breakpoints.numel():
+            return []
+        values = np.array(ca.Function("bp", [self.p], [self.breakpoints])(p)).ravel()
+        return sorted(set(float(v) for v in values))
 
     def parameter_values(self, overrides: dict[str, float] | None = None) -> np.ndarray:
         """Defaults with ``overrides`` {"comp.param": SI value}; unknown names raise."""
@@ -168,7 +175,7 @@ class _Builder:
                     parameters[key] = None
                 elif isinstance(value, Table):
                     parameters[key] = _table_expr(self.t, value)
-                    self.records.breakpoints.update(float(v) for v in value.times)
+                    self.records.breakpoints.extend(ca.SX(float(v)) for v in value.times)
                 elif comp.parameters[key].structural:
                     parameters[key] = float(value)
                 else:
@@ -356,7 +363,7 @@ class _Builder:
             p_names=[s.name() for s in self.params], y_names=[n for n, _, _ in self.outputs],
             y_units=[u for _, _, u in self.outputs], x0=x0, z_guess=guesses,
             x_nominal=x_nominal, z_nominal=z_nominal, p_default=np.array(self.p_default),
-            breakpoints=sorted(rec.breakpoints), settings=dict(self.circuit.settings),
+            breakpoints=_vec(rec.breakpoints), settings=dict(self.circuit.settings),
             nodes=nodes)
 
     def _guesses(self, nodes: list[Node], across: dict[int, dict[str, ca.SX]],

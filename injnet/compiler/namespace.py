@@ -42,7 +42,8 @@ class Records:
     residuals: list[tuple[ca.SX, str]] = field(default_factory=list)
     derivatives: dict[str, Definition] = field(default_factory=dict)
     storages: list[Storage] = field(default_factory=list)
-    breakpoints: set[float] = field(default_factory=set)
+    #: instants where inputs have corners: numbers (tables) or expressions of parameters
+    breakpoints: list[ca.SX] = field(default_factory=list)
     conflicts: list[str] = field(default_factory=list)
     #: states and variables a component creates while writing its equations (indexed ones)
     new_states: list[tuple[ca.SX, ca.SX, float, str]] = field(default_factory=list)
@@ -150,6 +151,11 @@ class ComponentSymbols:
     def set_derivative(self, state: ca.SX, expr: Any) -> None:
         self._records.derivatives[state.name()] = Definition(state, ca.densify(ca.SX(expr)),
                                                              f"{state.name()}.der")
+
+    def breakpoint(self, instant: Any) -> None:
+        """Declare a corner of an input at ``instant`` (an expression of parameters): the
+        integration restarts there instead of stepping across the kink."""
+        self._records.breakpoints.append(ca.densify(ca.SX(instant)))
 
     def residual(self, expr: Any) -> None:
         """Add the implicit equation 0 = expr."""

@@ -61,7 +61,7 @@ class Simulator:
         p = m.parameter_values(parameters)
         n = DEFAULT_POINTS if not dt else max(1, math.ceil(t_end / dt - 1e-9))
         grid = np.linspace(0.0, t_end, n + 1)
-        corners = [b for b in m.breakpoints if 0 < b < t_end]
+        corners = [b for b in m.breakpoint_times(p) if 0 < b < t_end]
         edges = [0.0, *corners, t_end]
         x = np.array(self._x0(p)).ravel()
         z = np.array(self._z0(p)).ravel()

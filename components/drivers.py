@@ -1,0 +1,86 @@
+"""Drive sources: the electrical commands of injector actuators.
+
+Their corner instants are expressions of their parameters and are declared as breakpoints,
+so a sweep of the energising time passes numbers to one compiled model and the integration
+still restarts at each corner.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from injnet.core.declarations import Parameter, Variable
+
+from .electrical import _TwoPin
+
+
+def _ramp(t: ca.SX, start: ca.SX, duration: ca.SX) -> ca.SX:
+    """0 before ``start``, 1 after ``start + duration``, linear between."""
+    return ca.fmin(ca.fmax((t - start) / duration, 0), 1)
+
+
+class VoltagePulse(_TwoPin):
+    """Trapezoidal voltage command u = V_p - V_n: rise, hold, fall (a piezo driver).
+
+    u = V_base + (V_max - V_base) (ramp up - ramp down): from t_start it rises over t_rise,
+    holds t_hold at V_max, falls over t_fall. Corner instants are breakpoints.
+
+    Parameters: V_max [V], V_base [V], t_start [s], t_rise [s], t_hold [s], t_fall [s].
+    Ports: p, n (electrical). Variables: u [V], i [A] (negative: delivered).
+    """
+
+    type_name = "voltage_pulse"
+    V_max = Parameter("V", "pulse voltage")
+    V_base = Parameter("V", "voltage before and after the pulse", default=0.0)
+    t_start = Parameter("s", "start of the rise", default=0.0, min=0)
+    t_rise = Parameter("s", "rise time", min=0, exclusive_min=True)
+    t_hold = Parameter("s", "time held at V_max", min=0)
+    t_fall = Parameter("s", "fall time", min=0, exclusive_min=True)
+
+    def equations(self, s):
+        t_top = s.t_start + s.t_rise
+        t_down = t_top + s.t_hold
+        for instant in (s.t_start, t_top, t_down, t_down + s.t_fall):
+            s.breakpoint(instant)
+        shape = _ramp(s.time, s.t_start, s.t_rise) - _ramp(s.time, t_down, s.t_fall)
+        self.pins(s)
+        s.residual(s.p.V - s.n.V - (s.V_base + (s.V_max - s.V_base) * shape))
+
+
+class PeakAndHold(_TwoPin):
+    """Peak-and-hold solenoid driver: a voltage source with current regulation.
+
+    Reference current i_ref: i_peak from t_start for t_peak, then i_hold until the end of the
+    energising time t_start + ET, then 0. The driver applies u = clip(K (i_ref - i), V_min,
+    V_supply): full supply (boost) voltage until the current reaches the reference, then the
+    voltage that holds it there (a proportional regulator of gain K standing in for the
+    chopper's average), and V_min (negative: fast quench) to drive the current down. A large K
+    makes it current-controlled; a small one lets the supply voltage limit the rise.
+
+    Parameters: i_peak [A], t_peak [s], i_hold [A], ET [s] energising time, t_start [s],
+    V_supply [V], V_min [V], K [V/A] regulator gain.
+    Ports: p, n (electrical, the coil between them). Variables: u [V], i [A] coil current
+    (p -> n through the driver is -i: it delivers), i_ref [A].
+    """
+
+    type_name = "peak_and_hold"
+    i_peak = Parameter("A", "peak current", min=0)
+    t_peak = Parameter("s", "duration of the peak phase", min=0)
+    i_hold = Parameter("A", "hold current", min=0)
+    ET = Parameter("s", "energising time (from t_start)", min=0)
+    t_start = Parameter("s", "start of energising", default=0.0, min=0)
+    V_supply = Parameter("V", "supply (boost) voltage", default=48.0, min=0, exclusive_min=True)
+    V_min = Parameter("V", "lowest voltage (negative: fast quench)", default=-48.0, max=0)
+    K = Parameter("V/A", "regulator gain", default=100.0, min=0, exclusive_min=True)
+    i_ref = Variable("A", "reference current", nominal=10.0)
+
+    def equations(self, s):
+        t_hold, t_end = s.t_start + ca.fmin(s.t_peak, s.ET), s.t_start + s.ET
+        for instant in (s.t_start, t_hold, t_end):
+            s.breakpoint(instant)
+        active = ca.if_else(s.time >= s.t_start, 1, 0) * ca.if_else(s.time < t_end, 1, 0)
+        s.i_ref = active * ca.if_else(s.time < t_hold, s.i_peak, s.i_hold)
+        self.pins(s)
+        coil_current = -s.i  # the driver delivers the coil current from its p pin
+        s.residual(s.p.V - s.n.V
+                   - ca.fmin(ca.fmax(s.K * (s.i_ref - coil_current), s.V_min), s.V_supply))
