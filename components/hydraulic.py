@@ -127,6 +127,86 @@ class Orifice(Restriction):
         self.flow(s, s.n * hole, d_h)
 
 
+# Entrance loss of a rounded inlet against its radius ratio r/d (Munson, Young & Okiishi,
+# Fundamentals of Fluid Mechanics, the figure of entrance loss coefficients; the source D5 cites).
+_MUNSON_R_D = (0.0, 0.02, 0.04, 0.06, 0.10, 0.15)
+_MUNSON_K_I = (0.50, 0.28, 0.24, 0.15, 0.09, 0.04)
+
+
+def inlet_loss(r_d: ca.SX) -> ca.SX:
+    """K_I(r/d), piecewise linear through Munson's values, 0.04 beyond r/d = 0.15."""
+    k = ca.SX(_MUNSON_K_I[0])
+    slopes = [(k1 - k0) / (r1 - r0) for r0, r1, k0, k1 in
+              zip(_MUNSON_R_D, _MUNSON_R_D[1:], _MUNSON_K_I, _MUNSON_K_I[1:])]
+    for r_k, change in zip(_MUNSON_R_D, [slopes[0]] + [b - a for a, b in zip(slopes, slopes[1:])]):
+        k += change * ca.fmax(r_d - r_k, 0)
+    return k - slopes[-1] * ca.fmax(r_d - _MUNSON_R_D[-1], 0)
+
+
+class CavitatingOrifice(Component):
+    """Orifice with inlet loss, wall friction and cavitation (D5–D9, Von Kuensberg Sarre).
+
+    Non-cavitating: 1/mu^2 = K_I + f l/d + 1 (D5), f = max(64/Re, 0.316 Re^-0.25) (D6) with
+    Re = U d/nu of the mean hole velocity U = mu sqrt(2|dp|/rho); mu is an algebraic unknown
+    of that implicit equation. Vena contracta: 1/mu_vc^2 = 1/0.61^2 - 11.4 r/d (D7), capped at
+    mu_vc = 1. Its pressure p_vc = p_u - (rho/2)(Q/(mu_vc A))^2 = p_u - (mu/mu_vc)^2 |dp| (D8);
+    below the vapour pressure the hole chokes: mu = mu_vc sqrt((p_u - p_v)/(p_u - p_d)) (D9),
+    which meets D5 where p_vc = p_v, so the law is continuous. Choked, the flow no longer grows
+    as p_d falls and the discharge coefficient Q/Q0 falls (the paper's Fig. 4).
+    K_I from r/d by Munson's entrance-loss values when not given.
+
+    Parameters: d [m] hole diameter, n [1] holes, l [m] hole length, r_d [1] inlet radius
+    ratio r/d, K_I [1] inlet loss (optional).
+    Ports: a, b (hydraulic).
+    Variables: mdot [kg/s] a->b, q [m^3/s], dp [Pa], mu [1] discharge coefficient in use,
+    mu_d5 [1] non-cavitating coefficient, mu_vc [1], p_vc [Pa], cavitating [1] 1 when choked.
+    State: m [kg] mass passed a->b.
+    """
+
+    type_name = "cavitating_orifice"
+    a = HydraulicPort("inlet (positive flow leaves it towards b)")
+    b = HydraulicPort("outlet")
+    d = Parameter("m", "hole diameter", min=0, exclusive_min=True)
+    n = Parameter("1", "number of holes", default=1, min=1)
+    l = Parameter("m", "hole length", min=0)  # noqa: E741
+    r_d = Parameter("1", "inlet fillet radius over diameter r/d", default=0.0, min=0, max=0.5)
+    K_I = Parameter("1", "inlet loss coefficient (default: Munson's value for r/d)", min=0,
+                    optional=True)
+    mdot = Variable("kg/s", "mass flow from a to b", nominal=1e-2)
+    q = Variable("m^3/s", "volume flow from a to b", nominal=1e-5)
+    dp = Variable("Pa", "pressure drop p_a - p_b", nominal=1e7)
+    mu = Variable("1", "discharge coefficient in use (D5 or D9)")
+    mu_d5 = Variable("1", "non-cavitating discharge coefficient (D5)", start=0.7)
+    mu_vc = Variable("1", "vena contracta area ratio (D7)")
+    p_vc = Variable("Pa", "vena contracta pressure (D8)", nominal=1e7)
+    cavitating = Variable("1", "1 when the hole is choked (D9), else 0")
+    m = State("kg", "mass passed from a to b since t = 0", nominal=1e-6)
+
+    def equations(self, s):
+        area = s.n * math.pi / 4 * s.d**2
+        k_inlet = s.K_I if s.K_I is not None else inlet_loss(s.r_d)
+        s.dp = s.a.p - s.b.p
+        p_up = ca.fmax(s.a.p, s.b.p)
+        rho, nu = s.fluid.rho(p_up), s.fluid.nu(p_up)
+        root = (s.dp**2 + 1e-12) ** 0.25  # sqrt|dp|, > 0
+        ideal_velocity = ca.sqrt(2 / rho) * root
+        # D5 with D6, multiplied by mu^2 so that it stays finite as the flow vanishes
+        mu = s.mu_d5
+        laminar = 64 * nu * s.l * mu / (s.d**2 * ideal_velocity)
+        turbulent = 0.316 * (s.d * ideal_velocity / nu) ** -0.25 * s.l / s.d * ca.fabs(mu) ** 1.75
+        s.residual(mu**2 * (k_inlet + 1) + ca.fmax(laminar, turbulent) - 1)
+        s.mu_vc = 1 / ca.sqrt(ca.fmax(1 / 0.61**2 - 11.4 * s.r_d, 1))  # D7, capped at 1
+        s.p_vc = p_up - (mu / s.mu_vc) ** 2 * ca.fabs(s.dp)  # D8
+        choked = s.mu_vc * ca.sqrt(ca.fmax(p_up - s.fluid.p_v(), 0) / (ca.fabs(s.dp) + 1e-6))
+        s.mu = ca.fmin(mu, choked)  # D9 where p_vc < p_v; equal to D5 at the onset
+        s.cavitating = ca.if_else(s.p_vc < s.fluid.p_v(), 1, 0)
+        s.mdot = s.mu * area * ca.sqrt(2 * rho) * s.dp / root
+        s.q = s.mdot / rho
+        s.a.mdot = s.mdot
+        s.b.mdot = -s.mdot
+        s.der.m = s.mdot
+
+
 class LaminarLeak(Component):
     """Laminar leakage through a clearance, a -> b (D2–D3, P26).
 

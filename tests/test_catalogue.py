@@ -37,6 +37,7 @@ EXAMPLES = {
     "capacitor": {"C": 1e-6},
     "voltage_source": {"V": 5.0},
     "current_source": {"I": 0.1},
+    "cavitating_orifice": {"d": "0.2 mm", "l": "1 mm", "r_d": 0.1},
     "piezo_stack": {"N": 300, "t": "80 um", "A": "49 mm^2", "d33": 6e-10, "E": "50 GPa",
                     "C": "5 uF", "c": 2000},
     "voltage_pulse": {"V_max": 10, "t_rise": 1e-5, "t_hold": 1e-5, "t_fall": 1e-5},
