@@ -4,6 +4,18 @@ Importing this package registers every component type and fluid model; ``injnet
 list-components`` prints the catalogue generated from their declarations.
 """
 
-from . import drivers, electrical, fluids, hydraulic, mechanical, piezo, pipes, sources, valves
+from . import (
+    drivers,
+    electrical,
+    fluids,
+    hydraulic,
+    mechanical,
+    nozzle,
+    piezo,
+    pipes,
+    sources,
+    valves,
+)
 
-__all__ = ["drivers", "electrical", "fluids", "hydraulic", "mechanical", "piezo", "pipes", "sources", "valves"]
+__all__ = ["drivers", "electrical", "fluids", "hydraulic", "mechanical", "nozzle", "piezo",
+           "pipes", "sources", "valves"]

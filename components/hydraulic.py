@@ -48,25 +48,14 @@ def _signed_sqrt(dp: ca.SX, dp_lin: ca.SX) -> ca.SX:
     return ca.if_else(ca.fabs(dp) < dp_lin, inner, outer)
 
 
-class Restriction(Component):
-    """Partial base of turbulent restrictions a -> b: the orifice law D4 and its discharge
-    coefficient, constant or flow-number (P23–P24); subclasses give the flow area.
+class FlowPath(Component):
+    """Partial base of turbulent flow paths a -> b: ports, flow outputs, the orifice law (D4).
 
-    mdot = mu A sqrt(2 rho |dp|) sign(dp), rho at the upstream pressure. Constant ``cd`` is
-    smoothed inside |dp| < dp_lin by a C1 cubic; the flow-number model
-    lambda = (D_h/nu) sqrt(2|dp|/rho), mu = cd_max tanh(2 lambda/lambda_crit) is linear
-    (laminar) through dp = 0 by itself.
+    mdot = mu A sqrt(2 rho |dp|) sign(dp), rho at the upstream pressure; subclasses set mu.
     """
 
     a = HydraulicPort("inlet (positive flow leaves it towards b)")
     b = HydraulicPort("outlet")
-    cd = Parameter("1", "constant discharge coefficient", min=0, max=1, optional=True)
-    cd_max = Parameter("1", "flow-number model: asymptotic discharge coefficient", min=0, max=1,
-                       optional=True)
-    lambda_crit = Parameter("1", "flow-number model: critical flow number", min=0,
-                            exclusive_min=True, optional=True)
-    dp_lin = Parameter("Pa", "constant-cd law: half-width of the smoothed band around dp = 0",
-                       default=1e3, min=0, exclusive_min=True)
     mdot = Variable("kg/s", "mass flow from a to b", nominal=1e-2)
     q = Variable("m^3/s", "volume flow from a to b", nominal=1e-5)
     dp = Variable("Pa", "pressure drop p_a - p_b", nominal=1e7)
@@ -74,26 +63,53 @@ class Restriction(Component):
     lam = Variable("1", "flow number (P23)", nominal=1e3)
     m = State("kg", "mass passed from a to b since t = 0", nominal=1e-6)
 
-    def check(self):
-        self.exactly_one_of(("cd",), ("cd_max", "lambda_crit"))
-
-    def flow(self, s, area: ca.SX, d_h: ca.SX) -> ca.SX:
-        """Write the flow through ``area`` (hydraulic diameter ``d_h``); returns rho upstream."""
+    def upstream(self, s, d_h: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+        """Write dp and the flow number; return (rho, nu) upstream and sqrt|dp| (kept > 0)."""
         s.dp = s.a.p - s.b.p
         p_up = ca.fmax(s.a.p, s.b.p)
         rho, nu = s.fluid.rho(p_up), s.fluid.nu(p_up)
         root = (s.dp**2 + 1e-12) ** 0.25  # sqrt|dp|, kept > 0 for a finite derivative at 0
         s.lam = d_h / nu * ca.sqrt(2 / rho) * root
-        if s.cd is not None:
-            s.mu = s.cd
-            s.mdot = s.cd * area * ca.sqrt(2 * rho) * _signed_sqrt(s.dp, s.dp_lin)
-        else:
-            s.mu = s.cd_max * ca.tanh(2 * s.lam / s.lambda_crit)
-            s.mdot = s.mu * area * ca.sqrt(2 * rho) * s.dp / root
-        s.q = s.mdot / rho
+        return rho, nu, root
+
+    def through(self, s, mdot: ca.SX, rho: ca.SX) -> None:
+        """Write the flow and pass it through the ports."""
+        s.mdot = mdot
+        s.q = mdot / rho
         s.a.mdot = s.mdot
         s.b.mdot = -s.mdot
         s.der.m = s.mdot
+
+
+class Restriction(FlowPath):
+    """Partial base of restrictions with a constant or flow-number discharge coefficient
+    (P23–P24); subclasses give the flow area.
+
+    Constant ``cd`` is smoothed inside |dp| < dp_lin by a C1 cubic; the flow-number model
+    lambda = (D_h/nu) sqrt(2|dp|/rho), mu = cd_max tanh(2 lambda/lambda_crit) is linear
+    (laminar) through dp = 0 by itself.
+    """
+
+    cd = Parameter("1", "constant discharge coefficient", min=0, max=1, optional=True)
+    cd_max = Parameter("1", "flow-number model: asymptotic discharge coefficient", min=0, max=1,
+                       optional=True)
+    lambda_crit = Parameter("1", "flow-number model: critical flow number", min=0,
+                            exclusive_min=True, optional=True)
+    dp_lin = Parameter("Pa", "constant-cd law: half-width of the smoothed band around dp = 0",
+                       default=1e3, min=0, exclusive_min=True)
+
+    def check(self):
+        self.exactly_one_of(("cd",), ("cd_max", "lambda_crit"))
+
+    def flow(self, s, area: ca.SX, d_h: ca.SX) -> ca.SX:
+        """Write the flow through ``area`` (hydraulic diameter ``d_h``); returns rho upstream."""
+        rho, _, root = self.upstream(s, d_h)
+        if s.cd is not None:
+            s.mu = s.cd
+            self.through(s, s.cd * area * ca.sqrt(2 * rho) * _signed_sqrt(s.dp, s.dp_lin), rho)
+        else:
+            s.mu = s.cd_max * ca.tanh(2 * s.lam / s.lambda_crit)
+            self.through(s, s.mu * area * ca.sqrt(2 * rho) * s.dp / root, rho)
         return rho
 
 
@@ -143,7 +159,7 @@ def inlet_loss(r_d: ca.SX) -> ca.SX:
     return k - slopes[-1] * ca.fmax(r_d - _MUNSON_R_D[-1], 0)
 
 
-class CavitatingOrifice(Component):
+class CavitatingOrifice(FlowPath):
     """Orifice with inlet loss, wall friction and cavitation (D5–D9, Von Kuensberg Sarre).
 
     Non-cavitating: 1/mu^2 = K_I + f l/d + 1 (D5), f = max(64/Re, 0.316 Re^-0.25) (D6) with
@@ -159,36 +175,29 @@ class CavitatingOrifice(Component):
     ratio r/d, K_I [1] inlet loss (optional).
     Ports: a, b (hydraulic).
     Variables: mdot [kg/s] a->b, q [m^3/s], dp [Pa], mu [1] discharge coefficient in use,
-    mu_d5 [1] non-cavitating coefficient, mu_vc [1], p_vc [Pa], cavitating [1] 1 when choked.
+    mu_d5 [1] non-cavitating coefficient, mu_vc [1], p_vc [Pa], cavitating [1] 1 when choked,
+    lam [1] flow number.
     State: m [kg] mass passed a->b.
     """
 
     type_name = "cavitating_orifice"
-    a = HydraulicPort("inlet (positive flow leaves it towards b)")
-    b = HydraulicPort("outlet")
     d = Parameter("m", "hole diameter", min=0, exclusive_min=True)
     n = Parameter("1", "number of holes", default=1, min=1)
     l = Parameter("m", "hole length", min=0)  # noqa: E741
     r_d = Parameter("1", "inlet fillet radius over diameter r/d", default=0.0, min=0, max=0.5)
     K_I = Parameter("1", "inlet loss coefficient (default: Munson's value for r/d)", min=0,
                     optional=True)
-    mdot = Variable("kg/s", "mass flow from a to b", nominal=1e-2)
-    q = Variable("m^3/s", "volume flow from a to b", nominal=1e-5)
-    dp = Variable("Pa", "pressure drop p_a - p_b", nominal=1e7)
     mu = Variable("1", "discharge coefficient in use (D5 or D9)")
     mu_d5 = Variable("1", "non-cavitating discharge coefficient (D5)", start=0.7)
     mu_vc = Variable("1", "vena contracta area ratio (D7)")
     p_vc = Variable("Pa", "vena contracta pressure (D8)", nominal=1e7)
     cavitating = Variable("1", "1 when the hole is choked (D9), else 0")
-    m = State("kg", "mass passed from a to b since t = 0", nominal=1e-6)
 
     def equations(self, s):
         area = s.n * math.pi / 4 * s.d**2
         k_inlet = s.K_I if s.K_I is not None else inlet_loss(s.r_d)
-        s.dp = s.a.p - s.b.p
+        rho, nu, root = self.upstream(s, s.d)
         p_up = ca.fmax(s.a.p, s.b.p)
-        rho, nu = s.fluid.rho(p_up), s.fluid.nu(p_up)
-        root = (s.dp**2 + 1e-12) ** 0.25  # sqrt|dp|, > 0
         ideal_velocity = ca.sqrt(2 / rho) * root
         # D5 with D6, multiplied by mu^2 so that it stays finite as the flow vanishes
         mu = s.mu_d5
@@ -200,11 +209,7 @@ class CavitatingOrifice(Component):
         choked = s.mu_vc * ca.sqrt(ca.fmax(p_up - s.fluid.p_v(), 0) / (ca.fabs(s.dp) + 1e-6))
         s.mu = ca.fmin(mu, choked)  # D9 where p_vc < p_v; equal to D5 at the onset
         s.cavitating = ca.if_else(s.p_vc < s.fluid.p_v(), 1, 0)
-        s.mdot = s.mu * area * ca.sqrt(2 * rho) * s.dp / root
-        s.q = s.mdot / rho
-        s.a.mdot = s.mdot
-        s.b.mdot = -s.mdot
-        s.der.m = s.mdot
+        self.through(s, s.mu * area * ca.sqrt(2 * rho) * s.dp / root, rho)
 
 
 class LaminarLeak(Component):

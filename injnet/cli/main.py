@@ -114,6 +114,8 @@ def _print_parameters(parameters: dict) -> None:
             extra.append(par.range_text())
         if par.table:
             extra.append("or a time table")
+        if par.curve:
+            extra.append(f"a curve against [{par.curve}]")
         print(f"  {name:14s} [{par.unit}] {par.description} ({'; '.join(extra)})")
 
 

@@ -73,7 +73,7 @@ def _vec(items: list[ca.SX]) -> ca.SX:
 
 
 def _table_expr(t: ca.SX, table: Table) -> ca.SX:
-    """Piecewise-linear in t through the table rows, constant before the first and after the last."""
+    """Piecewise linear in t (or a curve's abscissa) through the rows, constant outside."""
     slopes = np.diff(table.values) / np.diff(table.times)
     changes = np.diff(np.concatenate(([0.0], slopes, [0.0])))
     expr = ca.SX(float(table.values[0]))
@@ -173,6 +173,8 @@ class _Builder:
                 value = comp.values.get(key)
                 if value is None:
                     parameters[key] = None
+                elif comp.parameters[key].curve:
+                    parameters[key] = lambda x, table=value: _table_expr(x, table)
                 elif isinstance(value, Table):
                     parameters[key] = _table_expr(self.t, value)
                     self.records.breakpoints.extend(ca.SX(float(v)) for v in value.times)

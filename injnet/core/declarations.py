@@ -16,14 +16,16 @@ from .units import to_si
 
 @dataclass(frozen=True)
 class Table:
-    """A time table: value(t) piecewise linear through (t_i, v_i), held constant outside."""
+    """A table value(x) piecewise linear through (x_i, v_i), held constant outside; x is the
+    time for a time table, or the abscissa of a curve parameter (its ``times`` then hold x)."""
 
     times: np.ndarray
     values: np.ndarray
 
     def __post_init__(self) -> None:
         if len(self.times) < 2 or np.any(np.diff(self.times) <= 0):
-            raise CircuitError("a time table needs at least two rows with strictly increasing times")
+            raise CircuitError("a table needs at least two rows with strictly increasing first "
+                               "column")
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,8 @@ class Parameter:
 
     ``optional`` parameters may be left out (they select a variant of the model);
     ``table`` parameters also accept a time table ``[[t0, v0], [t1, v1], ...]``.
+    ``curve`` parameters are a table against another quantity, whose SI unit ``curve`` names
+    (e.g. a discharge coefficient against lift, ``curve="m"``); the component evaluates them.
     ``exclusive_min`` makes ``min`` a strict bound (e.g. a volume must be > 0).
     ``structural`` parameters shape the equations (a number of cells): they are numbers at
     compile time, and changing one compiles the circuit anew.
@@ -45,6 +49,7 @@ class Parameter:
     exclusive_min: bool = False
     optional: bool = False
     table: bool = False
+    curve: str | None = None
     structural: bool = False
     name: str = field(default="", compare=False)
 
@@ -62,10 +67,12 @@ class Parameter:
 
     def convert(self, raw: object) -> float | Table:
         """The SI value of ``raw`` (number, quantity string, or table), range-checked."""
-        if isinstance(raw, Table) and self.table:
+        if isinstance(raw, Table) and (self.table or self.curve):
             return raw
-        if self.table and isinstance(raw, (list, tuple)):
+        if (self.table or self.curve) and isinstance(raw, (list, tuple)):
             return self._convert_table(raw)
+        if self.curve:
+            raise CircuitError(f"expected a curve [[x0 ({self.curve}), v0], [x1, v1], ...]")
         value = to_si(raw, self.unit)
         self.check_range(value)
         return value
@@ -79,8 +86,8 @@ class Parameter:
 
     def _convert_table(self, rows: list | tuple) -> Table:
         if not all(isinstance(r, (list, tuple)) and len(r) == 2 for r in rows):
-            raise CircuitError("a time table is a list of [time, value] pairs")
-        times = np.array([to_si(t, "s") for t, _ in rows])
+            raise CircuitError("a table is a list of [x, value] pairs")
+        times = np.array([to_si(t, self.curve or "s") for t, _ in rows])
         values = np.array([to_si(v, self.unit) for _, v in rows])
         for v in values:
             self.check_range(float(v))

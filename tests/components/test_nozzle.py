@@ -1,0 +1,72 @@
+"""Nozzle holes: the discharge coefficient follows the lift history of D10–D13."""
+
+import math
+
+import numpy as np
+import pytest
+
+from tests.conftest import CONSTANT_FLUID, run
+
+XI0, XIM, MU_D0, MU_DM, TAU = 60e-6, 250e-6, 0.5, 0.7, 0.1e-3
+MU_S = [[0.0, 0.6], [300e-6, 0.9]]  # steady curve (upper bound)
+
+
+def mu_d(xi):
+    """D10 by hand."""
+    xi = np.asarray(xi)
+    return np.where(xi < XI0, MU_D0 * np.sin(np.pi * np.maximum(xi, 0) / (2 * XI0)),
+                    MU_D0 + (MU_DM - MU_D0) * (xi - XI0) / (XIM - XI0))
+
+
+def mu_s(xi):
+    return np.interp(xi, [MU_S[0][0], MU_S[1][0]], [MU_S[0][1], MU_S[1][1]])
+
+
+@pytest.fixture(scope="module")
+def cycle():
+    # open to xi_M over 0.2 ms, dwell 0.5 ms, close to 0.1 xi_M over 0.2 ms
+    return run(f"""
+    {CONSTANT_FLUID}
+    components:
+      sac:    {{type: pressure_source, p: 80 MPa}}
+      holes:  {{type: nozzle_holes, n: 7, d: 0.14 mm, xi0: {XI0}, mu_d0: {MU_D0}, xi_M: {XIM},
+               mu_dM: {MU_DM}, mu_s: {MU_S}, tau: {TAU}}}
+      cyl:    {{type: pressure_source, p: 5 MPa}}
+      needle: {{type: position_source,
+               x: [[0, 0], [0.2 ms, {XIM}], [0.7 ms, {XIM}], [0.9 ms, {0.1 * XIM}]]}}
+    connections:
+      - [sac.port, holes.a]
+      - [holes.b, cyl.port]
+      - [holes.flange, needle.flange]
+    """, t_end=1.2e-3, dt=1e-6, rtol=1e-8)
+
+
+def test_opening_follows_the_transient_curve(cycle):
+    t, xi, mu = cycle.time, cycle["holes.xi"], cycle["holes.mu_h"]
+    opening = (t > 0.01e-3) & (t < 0.195e-3)
+    assert np.allclose(mu[opening], mu_d(xi[opening]), atol=2e-3)
+
+
+def test_dwell_approaches_the_steady_curve_with_tau(cycle):
+    t, mu = cycle.time, cycle["holes.mu_h"]
+    start, target = MU_DM, mu_s(XIM)
+    for after in (TAU, 2 * TAU, 4 * TAU):
+        k = np.searchsorted(t, 0.2e-3 + after)
+        expected = start + (target - start) * (1 - math.exp(-after / TAU))
+        assert mu[k] == pytest.approx(expected, abs=0.01 * (target - start))
+
+
+def test_closing_keeps_the_value_reached(cycle):
+    t, mu = cycle.time, cycle["holes.mu_h"]
+    reached = mu[np.searchsorted(t, 0.7e-3)]
+    closing = (t > 0.705e-3) & (t < 0.895e-3)
+    assert np.max(np.abs(mu[closing] - reached)) < 1e-4
+    assert cycle["holes.xi"][-1] == pytest.approx(0.1 * XIM)
+
+
+def test_flow_uses_the_coefficient_in_use(cycle):
+    area = 7 * math.pi / 4 * 0.14e-3**2
+    rho = 830 * math.exp((80e6 - 1e5) / 1.5e9)
+    k = np.searchsorted(cycle.time, 0.5e-3)
+    expected = cycle["holes.mu_h"][k] * area * math.sqrt(2 * rho * 75e6)
+    assert cycle["holes.mdot"][k] == pytest.approx(expected, rel=1e-9)
