@@ -9,6 +9,7 @@ from . import (
     electrical,
     fluids,
     hydraulic,
+    magnetic,
     mechanical,
     nozzle,
     piezo,
@@ -17,5 +18,5 @@ from . import (
     valves,
 )
 
-__all__ = ["drivers", "electrical", "fluids", "hydraulic", "mechanical", "nozzle", "piezo",
+__all__ = ["drivers", "electrical", "fluids", "hydraulic", "magnetic", "mechanical", "nozzle", "piezo",
            "pipes", "sources", "valves"]

@@ -176,3 +176,31 @@ class Contact(_Compliant):
         else:
             k, c = contact_from_restitution(s.restitution, s.contact_time, s.mass)
         self.apply(s, contact_force(s.delta, rate, k, c, s.delta_t))
+
+
+class Rod(_Compliant):
+    """Elastic rod or sleeve that shortens under axial load (D41): l = l0 (1 - F / (E A)).
+
+    A spring of stiffness E A / l0 in compression and tension; chain rods for the sections of
+    D41's sum. Used with body springs (``spring`` with k_B, k_Bc) it lets stops and seats move
+    with the load, so that maximum lifts grow with rail pressure.
+
+    Parameters: l0 [m] unloaded length, A [m^2] cross-section, E [Pa] Young's modulus
+    (default steel), preload [N] force at x_a = x_b.
+    Ports: flange_a (lower end), flange_b (upper end).
+    Variables: F [N] compressive force, l [m] loaded length.
+    """
+
+    type_name = "rod"
+    l0 = Parameter("m", "unloaded length", min=0, exclusive_min=True)
+    A = Parameter("m^2", "cross-section", min=0, exclusive_min=True)
+    E = Parameter("Pa", "Young's modulus (default: steel)", default=2.1e11, min=0,
+                  exclusive_min=True)
+    preload = Parameter("N", "compressive force at x_a = x_b", default=0.0)
+    l = Variable("m", "loaded length l0 (1 - F/(E A))", nominal=1e-2)  # noqa: E741
+
+    def equations(self, s):
+        compression, _ = self.relative(s)
+        k = s.E * s.A / s.l0
+        self.apply(s, s.preload + k * compression)
+        s.l = s.l0 * (1 - s.F / (s.E * s.A))

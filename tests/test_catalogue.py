@@ -8,7 +8,7 @@ import pytest
 
 import injnet
 from injnet.core.component import component_types
-from injnet.core.ports import ELECTRICAL, HYDRAULIC, MECHANICAL
+from injnet.core.ports import ELECTRICAL, HYDRAULIC, MAGNETIC, MECHANICAL
 
 TYPES = component_types()
 
@@ -31,6 +31,15 @@ EXAMPLES = {
     "ball_poppet": {"D_b": "3 mm", "D_S": "1.5 mm", "cd": 0.7},
     "cone_poppet": {"D_seat": "2 mm", "cd_max": 0.8, "lambda_crit": 50, "A_throat": "1 mm^2"},
     "spring": {"k": 1e4},
+    "rod": {"l0": "20 mm", "A": "3 mm^2"},
+    "reluctance": {"R": 1e6},
+    "radial_gap": {"d_e": "5.1 mm", "d_i": "5 mm", "t": "1 mm"},
+    "axial_gap": {"A": "30 mm^2", "g0": "0.2 mm"},
+    "magnetic_ground": {},
+    "coil": {"N": 32, "R": 0.3},
+    "solenoid": {"N": 32, "R": 0.3, "A1": "30 mm^2", "A2": "40 mm^2", "g10": "0.2 mm",
+                 "g20": "0.2 mm", "d3_e": "5.1 mm", "d3_i": "5 mm", "d4_e": "8.1 mm",
+                 "d4_i": "8 mm", "d5_e": "12.05 mm", "d5_i": "12 mm"},
     "tank": {},
     "ground": {},
     "resistor": {"R": 10.0},
@@ -65,7 +74,8 @@ def test_docstring_documents_every_declaration(name):
 def harness(name: str, direct: bool) -> injnet.Circuit:
     """The component with each port tied to a chamber (hydraulic) or a mass (mechanical),
     directly, or through an orifice / spring when the component fixes its port itself; each
-    electrical pin through a resistor to ground."""
+    electrical pin through a resistor to ground, each magnetic port through a reluctance to
+    magnetic ground."""
     c = injnet.Circuit(f"standard_{name}")
     c.add("dut", name, **EXAMPLES[name])
     for k, (port, decl) in enumerate(TYPES[name].ports.items()):
@@ -87,6 +97,11 @@ def harness(name: str, direct: bool) -> injnet.Circuit:
                 c.add(f"via{k}", "spring", k=1e4)
                 c.connect(f"dut.{port}", f"via{k}.flange_a")
                 c.connect(f"via{k}.flange_b", f"body{k}.flange")
+        elif decl.domain is MAGNETIC:
+            c.add(f"path{k}", "reluctance", R=1e6)
+            c.add(f"mgnd{k}", "magnetic_ground")
+            c.connect(f"dut.{port}", f"path{k}.m_p")
+            c.connect(f"path{k}.m_n", f"mgnd{k}.m")
         elif decl.domain is ELECTRICAL:
             c.add(f"load{k}", "resistor", R=100.0)
             c.add(f"gnd{k}", "ground")

@@ -13,6 +13,8 @@ that port.
   component in +x. A mass therefore obeys ``m dv/dt = F`` at its flange; a component that pushes
   its node in +x with force f has ``F = -f`` at that port (action and reaction).
 - electrical: across ``V`` [V] potential; through ``i`` [A] current into the component.
+- magnetic: across ``V_m`` [A] magnetic potential; through ``Phi`` [Wb] flux into the
+  component. A flux tube obeys V_m,p - V_m,n = R_m Phi with Phi entering at p.
 - signal (causal): across ``u`` (unit of the quantity); no through variable. Exactly one
   component on a signal node defines ``u``; the others read it.
 """
@@ -54,9 +56,14 @@ ELECTRICAL = Domain(
     across=(Quantity("V", "V", 10.0, "electric potential"),),
     through=Quantity("i", "A", 1.0, "current into the component"),
 )
+MAGNETIC = Domain(
+    "magnetic",
+    across=(Quantity("V_m", "A", 100.0, "magnetic potential"),),
+    through=Quantity("Phi", "Wb", 1e-4, "magnetic flux into the component"),
+)
 SIGNAL = Domain("signal", across=(Quantity("u", "1", 1.0, "signal value"),), through=None)
 
-DOMAINS = {d.name: d for d in (HYDRAULIC, MECHANICAL, ELECTRICAL, SIGNAL)}
+DOMAINS = {d.name: d for d in (HYDRAULIC, MECHANICAL, ELECTRICAL, MAGNETIC, SIGNAL)}
 
 
 @dataclass(frozen=True)
@@ -87,3 +94,7 @@ def Flange(description: str, optional: bool = False) -> Port:  # noqa: N802
 
 def Pin(description: str, optional: bool = False) -> Port:  # noqa: N802
     return Port(ELECTRICAL, description, optional)
+
+
+def MagneticPort(description: str, optional: bool = False) -> Port:  # noqa: N802
+    return Port(MAGNETIC, description, optional)
