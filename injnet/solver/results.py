@@ -10,8 +10,9 @@ import numpy as np
 
 # Display scaling for plots only; data stay SI.
 _DISPLAY = {"Pa": ("MPa", 1e-6), "m": ("mm", 1e3), "kg/s": ("g/s", 1e3), "m/s": ("m/s", 1.0),
-            "N": ("N", 1.0), "kg": ("mg", 1e6), "m^3/s": ("mm³/ms", 1e6)}
-_DEFAULT_PLOTTED = ("p", "x", "mdot", "F")
+            "N": ("N", 1.0), "kg": ("mg", 1e6), "m^3/s": ("mm³/ms", 1e6), "A": ("A", 1.0),
+            "V": ("V", 1.0)}
+_DEFAULT_PLOTTED = ("p", "x", "mdot", "F", "i")
 
 
 @dataclass
@@ -49,7 +50,7 @@ class Results:
             writer.writerows([[f"{v:.10g}" for v in row] for row in data])
 
     def plot(self, path: str | Path | None = None, columns: list[str] | None = None):
-        """Plot columns (default: pressures, positions, mass flows, forces) on a shared time
+        """Plot columns (default: pressures, positions, mass flows, forces, currents) on a shared time
         axis, one panel per unit; save to ``path`` if given. Returns the matplotlib figure."""
         import matplotlib
 
