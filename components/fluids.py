@@ -15,6 +15,9 @@ from injnet.core.declarations import Parameter
 from injnet.core.fluid import Fluid
 
 _BAR = 1e5
+_P_LOW = 1e4  # [Pa] lower end of the ISO 4113 state equation (0.1 bar)
+_E_CAVITY = 1e6  # [Pa] bulk modulus of a cavitating volume below P_LOW
+_CAVITY_BAND = 2e3  # [Pa] width of the smooth onset of cavitation
 _MM2_S = 1e-6
 
 
@@ -46,6 +49,9 @@ class ConstantFluid(Fluid):
     def p_v(self) -> ca.SX:
         return self.sym["vapour_pressure"]
 
+    def log_rho_storage(self, p: ca.SX) -> ca.SX:
+        return ca.log(self.sym["density"]) + (p - self.sym["p_ref"]) / self.sym["bulk_modulus"]
+
     def p_from_rho(self, rho: ca.SX) -> ca.SX:
         return self.sym["p_ref"] + self.sym["bulk_modulus"] * ca.log(rho / self.sym["density"])
 
@@ -72,6 +78,9 @@ class ISO4113(Fluid):
     of D17, which is D17's own fit error (0.2 %).
 
     Fits valid 0.1–200 MPa and 10–120 degC; below 0.001 bar the fits are held at that value.
+    Below 0.1 bar a volume cavitates: its stored density follows a bulk modulus of 10 bar, so an
+    expanding volume holds near 0.1 bar (vapour and released gas) instead of going into
+    tension; a pseudo-cavitation law, not a two-phase model.
     The vapour pressure is not in the paper: 2 kPa at 40 degC is assumed, the order of
     magnitude of light mineral oils and diesel fuel (a few hundred Pa to a few kPa).
     """
@@ -89,7 +98,10 @@ class ISO4113(Fluid):
         return _iso4113_functions()["E"](p, self.sym["temperature"])
 
     def rho_storage(self, p: ca.SX) -> ca.SX:
-        return _iso4113_functions()["rho_storage"](p, self.sym["temperature"])
+        return ca.exp(self.log_rho_storage(p))
+
+    def log_rho_storage(self, p: ca.SX) -> ca.SX:
+        return _iso4113_functions()["log_rho_storage"](p, self.sym["temperature"])
 
     def nu(self, p: ca.SX) -> ca.SX:
         return _iso4113_functions()["nu"](p, self.sym["temperature"])
@@ -116,13 +128,21 @@ def _iso4113_functions() -> dict[str, ca.Function]:
     def bulk(pressure: ca.SX) -> ca.SX:
         return fit(_K_E, pressure) * 1e6
 
-    half = (ca.fmax(p, 1e-3 * _BAR) - _BAR) / 2
+    # below P_LOW a volume that keeps expanding fills with vapour and released gas: the
+    # stored density then follows the tiny bulk modulus E_CAVITY, which holds the pressure
+    # near P_LOW (a pseudo-cavitation law) instead of letting the liquid go into tension
+    p_fit = ca.fmax(p, _P_LOW)
+    half = (p_fit - _BAR) / 2
     integral = sum(w * half / bulk(_BAR + half * (x + 1)) for x, w in zip(_GAUSS_X, _GAUSS_W))
+    # ln of the extension below P_LOW, a smooth softplus so that the capacitance changes
+    # over a band of width _CAVITY_BAND rather than with a kink
+    u = (_P_LOW - p) / _CAVITY_BAND
+    cavity = -_CAVITY_BAND / _E_CAVITY * (ca.fmax(u, 0) + ca.log1p(ca.exp(-ca.fabs(u))))
     n1, n2, n3 = (k(c) for c in _K_NU)
     exprs = {
         "rho": fit(_K_RHO, p),
-        "E": bulk(p),
-        "rho_storage": fit(_K_RHO, ca.SX(_BAR)) * ca.exp(integral),
+        "E": bulk(p_fit),
+        "log_rho_storage": ca.log(fit(_K_RHO, ca.SX(_BAR))) + integral + cavity,
         "nu": (n1 + n2 * ca.fmax(p / _BAR, 1e-3) ** n3) * _MM2_S,
     }
     return {name: ca.Function(name, [p, T], [e]) for name, e in exprs.items()}

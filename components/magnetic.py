@@ -172,9 +172,10 @@ class Solenoid(_Compliant):
     (flange_a) moves towards the stator (flange_b), g_j = max(g_j0 - (x_a - x_b), g_min);
     R3, R4, R5 radial gaps (D25). Electrics: u = R i + N dPhi/dt (D22), N i = MMF of the
     circuit; L = N^2 / R_total (D30). Force (D27): the two axial gaps pull with
-    Phi_j^2/(2 mu0 A_j), Phi_j their branch fluxes. With B_sat every branch's iron saturates
-    (D28–D29, see ``saturation_mmf``; branch areas A1, A2 and pi d_j t_j for the radial gaps),
-    and the branch fluxes become algebraic unknowns. Table 3 gives N = 32, B* = 2.5 T,
+    Phi_j^2/(2 mu0 A_j), Phi_j their branch fluxes. With B_sat the iron of the series branch
+    (area A1, which carries the whole flux and limits it, D29) saturates (D28, see
+    ``saturation_mmf``); the parallel branches carry less flux and stay linear, so the
+    flux divides as their reluctances say. Table 3 gives N = 32, B* = 2.5 T,
     t3 = 0.65 mm, t4 = 1.5 mm, t5 = 0.05 mm; the rest of the geometry is not in the paper.
 
     Parameters: N [1], R [Ohm], A1, A2 [m^2] pole areas, g10, g20 [m] axial gaps at
@@ -230,28 +231,17 @@ class Solenoid(_Compliant):
         r34 = r3 * r4 / (r3 + r4)
         s.R_total = r1 + r2 * (r5 + r34) / (r2 + r5 + r34)  # D26
         s.L = s.N**2 / s.R_total
-        areas = {"1": s.A1, "2": s.A2, "3": math.pi * (s.d3_e + s.d3_i) / 2 * s.t3,
-                 "4": math.pi * (s.d4_e + s.d4_i) / 2 * s.t4,
-                 "5": math.pi * (s.d5_e + s.d5_i) / 2 * s.t5}
-
-        def mmf(j: str, reluctance: ca.SX, flux: ca.SX) -> ca.SX:
-            return reluctance * flux + saturation_mmf(flux, areas[j], s.B_sat, s.l_sat)
-
-        phi = s.Phi
-        if s.B_sat is None:  # linear: the flux divides as the reluctances say
-            phi2 = phi * (r5 + r34) / (r2 + r5 + r34)
-            phi3 = (phi - phi2) * r4 / (r3 + r4)
-        else:  # saturating branches: their fluxes are unknowns of the two parallel-MMF laws
-            phi2 = s.add_variable("Phi_2", "Wb", 1e-4)
-            phi3 = s.add_variable("Phi_3", "Wb", 1e-4)
-            s.residual(mmf("2", r2, phi2) - mmf("5", r5, phi - phi2) - mmf("3", r3, phi3))
-            s.residual(mmf("3", r3, phi3) - mmf("4", r4, phi - phi2 - phi3))
+        phi = s.Phi  # linear branches: the flux divides as the reluctances say
+        phi2 = phi * (r5 + r34) / (r2 + r5 + r34)
+        phi3 = (phi - phi2) * r4 / (r3 + r4)
         phi4 = phi - phi2 - phi3
         s.Phi1 = phi
         s.Phi2 = phi2
         s.W_m = 0.5 * (r1 * phi**2 + r2 * phi2**2 + r5 * (phi - phi2) ** 2 + r3 * phi3**2
-                       + r4 * phi4**2)  # field energy of the gaps (saturated iron aside)
-        total_mmf = mmf("1", r1, phi) + mmf("2", r2, phi2)  # the loop through branch 2
+                       + r4 * phi4**2)  # field energy of the gaps (= R_total Phi^2 / 2)
+        # saturation (D28–D29) in the series branch R1, which carries the whole flux and so
+        # limits it; the parallel branches carry less and are taken linear
+        total_mmf = s.R_total * phi + saturation_mmf(phi, s.A1, s.B_sat, s.l_sat)
         s.u = s.p.V - s.n.V
         s.i = total_mmf / s.N
         s.p.i = s.i

@@ -85,7 +85,7 @@ class Pipe(Component):
             m_k = s.add_state(f"m[{k}]", "kg", nominal=0.0,
                               start=fluid.rho_storage(s.p0) * volume(dx, s.p0))
             # the cell's state equation, written as a pressure (as for node storage)
-            s.residual(fluid.E(p_k) * ca.log(m_k / (volume(dx, p_k) * fluid.rho_storage(p_k))))
+            s.residual(fluid.storage_residual(m_k, volume(dx, p_k), p_k))
             p.append(p_k)
             masses.append(m_k)
         p.append(s.b.p)

@@ -27,6 +27,9 @@ class _Poppet(Restriction):
     orientation = Parameter("1", "+1: the valve opens when the flange moves in +x; -1: in -x",
                             default=1.0, min=-1, max=1)
     x_seat = Parameter("m", "flange position when seated", default=0.0)
+    pressure_force = Parameter("1", "1: p_a - p_b acts on the seated area; 0: the pressure "
+                               "forces are modelled by separate pistons", default=1.0, min=0,
+                               max=1)
     lift = Variable("m", "lift off the seat (negative: pressed into it)", nominal=1e-4)
     A = Variable("m^2", "geometric flow area", nominal=1e-7)
     F = Variable("N", "hydraulic force opening the valve (pressure + jet)", nominal=1e2)
@@ -53,7 +56,7 @@ class _Poppet(Restriction):
             # F_jet = -K_jet mdot U cos(theta), U = mdot / (rho mu A) the jet velocity (P15)
             s.F_jet = -s.K_jet * s.mdot * ca.fabs(s.mdot) * ca.cos(jet_angle) / (
                 rho * s.mu * area + 1e-16)
-        s.F = (s.a.p - s.b.p) * seated + s.F_jet
+        s.F = s.pressure_force * (s.a.p - s.b.p) * seated + s.F_jet
         s.flange.F = -s.orientation * s.F
 
 
@@ -65,7 +68,7 @@ class SeatValve(_Poppet):
     force.
 
     Parameters: d [m] seat diameter, cd [1] (or cd_max, lambda_crit), x_seat [m] flange
-    position when seated, orientation [1], dp_lin [Pa].
+    position when seated, orientation [1], pressure_force [1], dp_lin [Pa].
     Ports: a (inlet, under the poppet), b (outlet), flange (the poppet).
     Variables: mdot [kg/s] a->b, A [m^2] flow area, F [N] opening force, lift [m].
     State: m [kg] mass passed a->b.
@@ -92,7 +95,7 @@ class BallPoppet(_Poppet):
 
     Parameters: D_b [m] ball diameter, theta [rad] seat half angle, D_S [m] seat bore,
     D_rs [m] rod through the seat, K_jet [1], cd [1] or cd_max, lambda_crit; orientation,
-    x_seat, dp_lin.
+    x_seat, pressure_force, dp_lin.
     Ports: a (seat side), b (ball side), flange (the ball).
     Variables: lift, A, x_crit [m], F, F_jet, mdot, q, dp, mu, lam. State: m.
     """
@@ -128,7 +131,7 @@ class ConePoppet(_Poppet):
 
     Parameters: D_seat [m], alpha [rad] seat half angle, D_seat2 [m], alpha2 [rad] (optional),
     A_throat, A_up, A_down [m^2] (optional), K_jet [1], cd or cd_max, lambda_crit;
-    orientation, x_seat, dp_lin.
+    orientation, x_seat, pressure_force, dp_lin.
     Ports: a (seat side), b, flange (the poppet).
     Variables: lift, A, F, F_jet, mdot, q, dp, mu, lam. State: m.
     """

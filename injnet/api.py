@@ -8,7 +8,7 @@ from pathlib import Path
 
 from .compiler.dae import Model, compile_circuit
 from .core.circuit import Circuit
-from .core.declarations import Table
+from .core.declarations import Ref, Table
 from .core.errors import CircuitError, InjnetError, suggest
 from .io.yaml_loader import load_circuit
 from .solver.results import Results
@@ -54,6 +54,8 @@ def _structure(circuit: Circuit) -> tuple:
         for key, value in sorted(comp.values.items()):
             if isinstance(value, Table):
                 given.append((key, (tuple(value.times), tuple(value.values))))
+            elif isinstance(value, Ref):
+                given.append((key, value.target))
             else:
                 given.append((key, value if comp.parameters[key].structural else None))
         parts.append((name, comp.type_name, tuple(given)))
@@ -78,7 +80,7 @@ def _values(circuit: Circuit) -> dict[str, float]:
     values = {f"fluid.{k}": v for k, v in circuit.fluid.values.items()}
     for name, comp in circuit.components.items():
         values.update({f"{name}.{k}": float(v) for k, v in comp.values.items()
-                       if not isinstance(v, Table) and not comp.parameters[k].structural})
+                       if not isinstance(v, (Table, Ref)) and not comp.parameters[k].structural})
     return values
 
 
@@ -87,8 +89,8 @@ def _changes_structure(circuit: Circuit, key: str, value: object) -> bool:
     if comp_name == "fluid":
         return False
     comp = circuit.components[comp_name]
-    return (isinstance(value, Table) or param not in comp.values
-            or isinstance(comp.values[param], Table) or comp.parameters[param].structural)
+    return (isinstance(value, (Table, Ref)) or param not in comp.values
+            or isinstance(comp.values[param], (Table, Ref)) or comp.parameters[param].structural)
 
 
 def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | None = None,
@@ -127,4 +129,5 @@ def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | N
         rtol=rtol if rtol is not None else settings.get("rtol", 1e-6),
         parameters=numeric,
         max_step=settings.get("max_step", 0.0),
+        initialize=str(settings.get("initialize", "given")),
     )

@@ -135,3 +135,31 @@ def test_node_through_variables_sum_to_zero():
     mid = slice(20, -20)
     scale = np.max(np.abs(res["z.mdot"]))
     assert np.max(np.abs(stored_rate[mid] - inflow[mid])) < 0.02 * scale
+
+
+REFERENCED = f"""
+{CONSTANT_FLUID}
+components:
+  rail: {{type: pressure_source, p: 100 MPa}}
+  z:    {{type: orifice, d: 0.25 mm, cd: 0.7}}
+  cv:   {{type: chamber, volume: 20 mm^3, p0: "@rail.p"}}
+connections:
+  - [rail.port, z.a]
+  - [z.b, cv.port]
+"""
+
+
+def test_a_reference_follows_its_target_when_the_target_is_overridden():
+    c = circuit(REFERENCED)
+    res = injnet.simulate(c, t_end=1e-4, overrides={"rail.p": "60 MPa"})
+    assert res["cv.p"][0] == pytest.approx(60e6)
+    assert np.allclose(res["cv.p"], 60e6, rtol=1e-9)  # started in equilibrium: nothing moves
+    assert "cv.p0" not in injnet.compile_circuit(c).p_names  # one symbol, shared
+
+
+@pytest.mark.parametrize("ref, fragment", [("@rail.q", "names no parameter"),
+                                           ("@z.d", "is in m, expected Pa"),
+                                           ("@rail", "not a reference")])
+def test_bad_references_are_named(ref, fragment):
+    with pytest.raises(CircuitError, match=fragment):
+        injnet.compile_circuit(circuit(REFERENCED.replace('"@rail.p"', f'"{ref}"')))

@@ -16,7 +16,7 @@ import networkx as nx
 import numpy as np
 
 from ..core.circuit import Circuit
-from ..core.declarations import Table
+from ..core.declarations import Ref, Table
 from ..core.errors import CircuitError, StructureError
 from ..core.ports import HYDRAULIC, MECHANICAL
 from .graph import Node, connection_sets
@@ -49,6 +49,10 @@ class Model:
     breakpoints: ca.SX  # instants of input corners, expressions of p
     settings: dict[str, float] = field(default_factory=dict)
     nodes: list[Node] = field(default_factory=list)
+    #: start values as expressions of the states and p (storage follows positions)
+    start_of_x: ca.SX | None = None
+    #: (position, velocity) state indices of every mass-carrying node
+    mechanical: list[tuple[int, int]] = field(default_factory=list)
 
     def breakpoint_times(self, p: np.ndarray) -> list[float]:
         """The sorted instants of input corners for parameter values ``p``."""
@@ -131,6 +135,7 @@ class _Builder:
         self.hints: dict[str, str] = {}
         self.outputs: list[tuple[str, ca.SX, str]] = []
         self.z_start: dict[str, ca.SX] = {}
+        self.mechanical: list[tuple[int, int]] = []
 
     def parameter(self, name: str, value: float) -> ca.SX:
         sym = ca.SX.sym(name)
@@ -148,6 +153,45 @@ class _Builder:
         self.states.append(sym)
         self.state_start[name] = ca.SX(start)
         self.state_nominal[name] = nominal
+
+    def _parameters(self) -> dict[str, dict[str, object]]:
+        """Symbols (or tables, curves, structural numbers) of every component's parameters;
+        references "@comp.param" share the symbol of their target."""
+        out: dict[str, dict[str, object]] = {}
+        refs: list[tuple[str, str, Ref]] = []
+        for comp_name, comp in self.circuit.components.items():
+            parameters: dict[str, object] = {}
+            for key, decl in comp.parameters.items():
+                value = comp.values.get(key)
+                if value is None:
+                    parameters[key] = None
+                elif isinstance(value, Ref):
+                    refs.append((comp_name, key, value))
+                elif decl.curve:
+                    parameters[key] = lambda x, table=value: _table_expr(x, table)
+                elif isinstance(value, Table):
+                    parameters[key] = _table_expr(self.t, value)
+                    self.records.breakpoints.extend(ca.SX(float(v)) for v in value.times)
+                elif decl.structural:
+                    parameters[key] = float(value)
+                else:
+                    parameters[key] = self.parameter(f"{comp_name}.{key}", float(value))
+            out[comp_name] = parameters
+        for comp_name, key, ref in refs:
+            where = f"component '{comp_name}', parameter '{key}'"
+            target_comp, _, target_key = ref.target.partition(".")
+            target = self.circuit.components.get(target_comp)
+            if target is None or target_key not in target.parameters:
+                raise CircuitError(f"{where}: reference @{ref.target} names no parameter")
+            value = out[target_comp][target_key]
+            if not isinstance(value, ca.SX) or isinstance(target.values.get(target_key), Ref):
+                raise CircuitError(f"{where}: @{ref.target} must be a plain number parameter")
+            unit, expected = target.parameters[target_key].unit, \
+                self.circuit.components[comp_name].parameters[key].unit
+            if unit != expected:
+                raise CircuitError(f"{where}: @{ref.target} is in {unit}, expected {expected}")
+            out[comp_name][key] = value
+        return out
 
     def build(self) -> Model:
         circuit = self.circuit
@@ -167,21 +211,9 @@ class _Builder:
         through: dict[tuple[str, str], ca.SX] = {}
         free = {ref: port for ref, port in free_ports}
 
+        all_parameters = self._parameters()
         for comp_name, comp in circuit.components.items():
-            parameters: dict[str, object] = {}
-            for key in comp.parameters:
-                value = comp.values.get(key)
-                if value is None:
-                    parameters[key] = None
-                elif comp.parameters[key].curve:
-                    parameters[key] = lambda x, table=value: _table_expr(x, table)
-                elif isinstance(value, Table):
-                    parameters[key] = _table_expr(self.t, value)
-                    self.records.breakpoints.extend(ca.SX(float(v)) for v in value.times)
-                elif comp.parameters[key].structural:
-                    parameters[key] = float(value)
-                else:
-                    parameters[key] = self.parameter(f"{comp_name}.{key}", float(value))
+            parameters = all_parameters[comp_name]
             ports: dict[str, PortSymbols] = {}
             for port_name, port in comp.ports.items():
                 ref = (comp_name, port_name)
@@ -283,12 +315,13 @@ class _Builder:
         drawn = sum((st.amounts.get("mdot", 0) for st in own), ca.SX(0))
         self.records.derivatives[mass.name()] = Definition(
             mass, -sum(flows, ca.SX(0)) - drawn, f"mass balance of node {node.describe()}")
+        self.outputs.append((mass.name(), mass, "kg"))  # the node's fluid mass, for balances
         p_explicit = fluid.p_from_rho(mass / volume)
         if p_explicit is not None:
             self.records.define(p, p_explicit, f"fluid volume ({names})")
         else:
             # written as a pressure, E ln(rho_M / rho(p)) ~ p(M) - p, so dg/dp ~ -1
-            residual = fluid.E(p) * ca.log(mass / (volume * fluid.rho_storage(p)))
+            residual = fluid.storage_residual(mass, volume, p)
             self.records.residuals.append((residual, f"fluid volume of node {node.describe()}"))
             self.z_start[p.name()] = ca.SX(p0s[0])
 
@@ -302,6 +335,7 @@ class _Builder:
         force = sum((st.amounts.get("force", 0) for st in own), ca.SX(0)) - sum(flows, ca.SX(0))
         first = own[0].amounts
         x, v = sym["x"], sym["v"]  # the node's own position and velocity become its states
+        self.mechanical.append((len(self.states), len(self.states) + 1))
         self._adopt_state(x, ca.SX(first["x0"]), MECHANICAL.across[0].nominal)
         self._adopt_state(v, ca.SX(first["v0"]), MECHANICAL.across[1].nominal)
         self.records.derivatives[x.name()] = Definition(x, v, f"kinematics of {names}")
@@ -351,10 +385,10 @@ class _Builder:
         p = _vec(self.params)
         starts = [self.state_start[s.name()] for s in self.states]
         # initial values of storage may depend on other states (a piston's swept volume)
-        x0 = _vec(sub(starts))
+        start_of_x = ca.substitute(_vec(sub(starts)), self.t, ca.SX(0))
+        x0 = start_of_x
         for _ in range(3):
             x0 = ca.substitute(x0, x, x0)
-        x0 = ca.substitute(x0, self.t, ca.SX(0))
         guesses = self._guesses(nodes, across, z_list, x, x0, resolved)
         x_nominal = np.array([self.state_nominal[s.name()] for s in self.states])
         z_nominal = np.array([self.nominal.get(s.name(), 1.0) for s in z_list])
@@ -366,7 +400,7 @@ class _Builder:
             y_units=[u for _, _, u in self.outputs], x0=x0, z_guess=guesses,
             x_nominal=x_nominal, z_nominal=z_nominal, p_default=np.array(self.p_default),
             breakpoints=_vec(rec.breakpoints), settings=dict(self.circuit.settings),
-            nodes=nodes)
+            nodes=nodes, start_of_x=start_of_x, mechanical=self.mechanical)
 
     def _guesses(self, nodes: list[Node], across: dict[int, dict[str, ca.SX]],
                  z_list: list[ca.SX], x: ca.SX, x0: ca.SX, resolved: dict[str, ca.SX]) -> ca.SX:

@@ -27,7 +27,7 @@ class Circuit:
     fluid: Fluid = field(default_factory=lambda: make_fluid("iso4113"))
     components: dict[str, Component] = field(default_factory=dict)
     connections: list[Connection] = field(default_factory=list)
-    settings: dict[str, float] = field(default_factory=dict)
+    settings: dict[str, float | str] = field(default_factory=dict)
     source: str | None = None
     #: where each component / connection was written, for error messages ("file:line")
     where: dict[str, str] = field(default_factory=dict)

@@ -76,6 +76,8 @@ class Component:
                 where=f"component '{name}' ({self.type_name})")
         try:
             self.check()
+        except TypeError:
+            pass  # a check comparing a "@comp.param" reference: its value is known at compile
         except CircuitError as err:
             raise CircuitError(err.message, where=f"component '{name}' ({self.type_name})") from None
 

@@ -29,6 +29,14 @@ class Table:
 
 
 @dataclass(frozen=True)
+class Ref:
+    """A parameter bound to another one, written "@component.parameter" (e.g. a chamber's
+    initial pressure that follows the rail pressure in a sweep)."""
+
+    target: str
+
+
+@dataclass(frozen=True)
 class Parameter:
     """A parameter: SI unit, one-line description, default (None = required), allowed range.
 
@@ -65,8 +73,16 @@ class Parameter:
         hi = "" if self.max is None else f"<= {self.max:g}"
         return " and ".join(t for t in (lo, hi) if t)
 
-    def convert(self, raw: object) -> float | Table:
-        """The SI value of ``raw`` (number, quantity string, or table), range-checked."""
+    def convert(self, raw: object) -> float | Table | Ref:
+        """The SI value of ``raw`` (number, quantity string, table, or "@comp.param"
+        reference), range-checked."""
+        if isinstance(raw, Ref):
+            return raw
+        if isinstance(raw, str) and raw.strip().startswith("@"):
+            target = raw.strip()[1:]
+            if target.count(".") != 1 or not all(p.isidentifier() for p in target.split(".")):
+                raise CircuitError(f"'{raw}' is not a reference: write @component.parameter")
+            return Ref(target)
         if isinstance(raw, Table) and (self.table or self.curve):
             return raw
         if (self.table or self.curve) and isinstance(raw, (list, tuple)):

@@ -27,8 +27,9 @@ from ..core.units import to_si
 
 _TOP = {"circuit": "name of the circuit", "description": "free text",
         "fluid": "the working fluid", "components": "the components by name",
-        "connections": "lists of ports joined into one node", "simulation": "run settings"}
-SIMULATION_KEYS = {"t_end": "s", "dt": "s", "rtol": "1", "max_step": "s"}
+        "connections": "lists of ports joined into one node", "simulation": "run settings",
+        "report": "what the results mean: roles of components for summaries"}
+SIMULATION_KEYS = {"t_end": "s", "dt": "s", "rtol": "1", "max_step": "s", "initialize": ""}
 
 
 class _Map(dict):
@@ -146,6 +147,12 @@ def parse_circuit(text: str, source: str = "<string>") -> Circuit:
         if key not in SIMULATION_KEYS:
             raise CircuitError(f"unknown simulation setting '{key}'{suggest(str(key), SIMULATION_KEYS)}",
                                at(line))
+        if key == "initialize":
+            if value not in ("given", "static"):
+                raise CircuitError(f"simulation.initialize is 'given' (masses start at x0) or "
+                                   f"'static' (at rest in equilibrium), got {value!r}", at(line))
+            circuit.settings[key] = value
+            continue
         try:
             circuit.settings[key] = to_si(value, SIMULATION_KEYS[key])
         except InjnetError as err:

@@ -23,6 +23,8 @@ class Results:
     columns: dict[str, np.ndarray]
     units: dict[str, str]
     stats: dict[str, float] = field(default_factory=dict)
+    #: every state and algebraic unknown at the end time, by name (to continue or inspect)
+    final: dict[str, float] = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name == "time":

@@ -1,9 +1,12 @@
 """Time integration with CasADi's IDAS: the only place in injnet that builds an integrator.
 
-Exact Jacobians come from the SX expressions. Absolute tolerances are rtol times each
-variable's nominal magnitude, so one rtol serves pressures of 1e8 Pa and lifts of 1e-5 m.
-Time tables have corners; the integration restarts at each one (a breakpoint) instead of
-stepping across the kink.
+Exact Jacobians come from the SX expressions. The integrator works on scaled variables,
+x / x_nominal and z / z_nominal, with every algebraic residual divided by the largest entry
+of its Jacobian row at the start: an injector mixes pressures of 1e8 Pa, masses of 1e-10 kg
+and lifts of 1e-5 m, and unscaled Newton matrices of such a system are too ill-conditioned
+to solve. One rtol then serves every variable (absolute tolerance rtol in scaled units).
+Time tables and drive commands have corners; the integration restarts at each one (a
+breakpoint) instead of stepping across the kink.
 """
 
 from __future__ import annotations
@@ -22,6 +25,14 @@ from ..core.errors import SolverError
 from .results import Results
 
 DEFAULT_POINTS = 500
+_RELAX_RATE = 2e4  # [1/s] artificial damping of the static initialisation
+
+
+def _quiet(F: ca.Function, sink: io.StringIO, **inputs: object) -> dict:
+    """Call an integrator with SUNDIALS' and CasADi's own messages caught in ``sink`` (they
+    reach the user through the SolverError instead)."""
+    with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+        return F(**inputs)
 
 
 class Simulator:
@@ -29,23 +40,45 @@ class Simulator:
 
     def __init__(self, model: Model) -> None:
         self.model = m = model
+        p0 = m.p_default
         # IDAS needs a state: a purely algebraic circuit gets one that never moves
-        x, ode, x0 = (m.x, m.ode, m.x0) if m.x.numel() else (ca.SX.sym("static"), ca.SX(0),
-                                                              ca.SX(0))
-        self._x_nominal = m.x_nominal if m.x.numel() else np.ones(1)
-        self._dae = {"x": x, "z": m.z, "p": m.p, "t": m.t, "ode": ode, "alg": m.alg}
-        self._x0 = ca.Function("x0", [m.p], [x0])
-        self._z0 = ca.Function("z0", [m.p], [m.z_guess])
-        self._y = ca.Function("y", [m.t, x, m.z, m.p], [m.y])
+        if m.x.numel():
+            x, ode, x0, nominal = m.x, m.ode, m.x0, m.x_nominal
+        else:
+            x, ode, x0, nominal = ca.SX.sym("static"), ca.SX(0), ca.SX(0), np.ones(1)
+        x0_default = np.array(ca.Function("x0", [m.p], [x0])(p0)).ravel()
+        self._xn = np.where(nominal > 0, nominal, np.maximum(np.abs(x0_default), 1e-12))
+        self._zn = np.asarray(m.z_nominal, dtype=float)
+        nx, nz = x.numel(), m.z.numel()
+        xt, zt = ca.SX.sym("xs", nx), ca.SX.sym("zs", nz)
+        scale_x, scale_z = ca.DM(self._xn), ca.DM(self._zn)
+
+        def scaled(expr: ca.SX) -> ca.SX:
+            return ca.substitute(expr, ca.vertcat(x, m.z), ca.vertcat(scale_x * xt, scale_z * zt))
+
+        alg = scaled(m.alg)
+        if nz:
+            # row equilibration: each residual divided by its largest Jacobian entry at start
+            jac = ca.Function("row_jacobian", [xt, zt, m.p, m.t], [ca.jacobian(alg, ca.vertcat(xt, zt))])
+            z0_default = np.array(ca.Function("z0", [m.p], [m.z_guess])(p0)).ravel()
+            rows = np.abs(np.array(jac(x0_default / self._xn, z0_default / self._zn, p0, 0.0)))
+            row_scale = np.max(np.where(np.isfinite(rows), rows, 0), axis=1)
+            alg = alg / ca.DM(np.where(row_scale > 0, row_scale, 1.0))
+        self._dae = {"x": xt, "z": zt, "p": m.p, "t": m.t, "ode": scaled(ode) / scale_x,
+                     "alg": alg}
+        self._x_unscaled = x
+        self._x0 = ca.Function("x0", [m.p], [x0 / scale_x])
+        self._z0 = ca.Function("z0", [m.p], [m.z_guess / scale_z])
+        self._y = ca.Function("y", [m.t, xt, zt, m.p], [scaled(m.y)])
+        self._start_of_x = None if m.start_of_x is None else scaled(m.start_of_x) / scale_x
         self._y_mapped: dict[int, ca.Function] = {}
         self._cache: dict[tuple, ca.Function] = {}
 
-    def _integrator(self, t0: float, grid: np.ndarray, rtol: float, x_nominal: np.ndarray,
-                    max_step: float) -> ca.Function:
-        key = (t0, tuple(grid), rtol, tuple(x_nominal), max_step)
+    def _integrator(self, t0: float, grid: np.ndarray, rtol: float, max_step: float
+                    ) -> ca.Function:
+        key = (t0, tuple(grid), rtol, max_step)
         if key not in self._cache:
-            abstol = rtol * np.concatenate([x_nominal, self.model.z_nominal])
-            opts = {"reltol": rtol, "abstolv": list(abstol), "max_num_steps": 200000,
+            opts = {"reltol": rtol, "abstol": rtol, "max_num_steps": 200000,
                     "calc_ic": True, "disable_internal_warnings": True}
             if max_step > 0:
                 opts["max_step_size"] = max_step
@@ -53,8 +86,13 @@ class Simulator:
         return self._cache[key]
 
     def run(self, t_end: float, dt: float | None = None, rtol: float = 1e-6,
-            parameters: dict[str, float] | None = None, max_step: float = 0.0) -> Results:
-        """Integrate from 0 to ``t_end``; outputs every ``dt`` (default: 500 intervals)."""
+            parameters: dict[str, float] | None = None, max_step: float = 0.0,
+            initialize: str = "given") -> Results:
+        """Integrate from 0 to ``t_end``; outputs every ``dt`` (default: 500 intervals).
+
+        ``initialize="static"`` starts every mass at rest in static equilibrium under the
+        loads at t = 0 (see ``_static_start``) instead of at its given x0.
+        """
         if not t_end > 0:
             raise SolverError(f"t_end must be > 0, got {t_end:g} s")
         m = self.model
@@ -65,7 +103,8 @@ class Simulator:
         edges = [0.0, *corners, t_end]
         x = np.array(self._x0(p)).ravel()
         z = np.array(self._z0(p)).ravel()
-        x_nominal = np.where(self._x_nominal > 0, self._x_nominal, np.maximum(np.abs(x), 1e-12))
+        if initialize == "static":
+            x, z = self._static_start(x, z, p)
         tol = 1e-9 * t_end
         times: list[float] = []
         xs: list[np.ndarray] = []
@@ -79,13 +118,13 @@ class Simulator:
             on_grid = np.abs(grid - t1) <= tol
             reported = np.concatenate([[0.0] if k == 0 else [], inner,
                                        grid[on_grid][:1] if on_grid.any() else [np.nan]])
-            F = self._integrator(t0, seg, rtol, x_nominal, max_step)
+            F = self._integrator(t0, seg, rtol, max_step)
             said = io.StringIO()
             try:
                 out = _quiet(F, said, x0=x, z0=z, p=p)
             except RuntimeError as err:
                 raise self._failure(F, err, said.getvalue(), t0, seg, x, z, p, rtol,
-                                    x_nominal, max_step) from None
+                                    max_step) from None
             stats = F.stats()
             for key in counts:
                 counts[key] += stats.get(key, 0) if key != "njevals" else stats.get("n_call_jacF", 0)
@@ -112,11 +151,64 @@ class Simulator:
                               "laws; check the parameters)")
         columns = {name: Y[i] for i, name in enumerate(m.y_names)}
         units = dict(zip(m.y_names, m.y_units))
-        return Results(T, columns, units, stats={"wall_time": wall, **counts})
+        final = dict(zip(m.x_names, (x * self._xn).tolist()))
+        final |= dict(zip(m.z_names, (z * self._zn).tolist()))
+        return Results(T, columns, units, stats={"wall_time": wall, **counts}, final=final)
+
+    def _static_start(self, x: np.ndarray, z: np.ndarray, p: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """Positions of static equilibrium at t = 0, by dynamic relaxation (scaled states).
+
+        The masses move under the forces at t = 0 with a strong artificial damping while every
+        other state keeps its start value for the current positions (a chamber keeps its
+        initial pressure as a piston settles into it); the inputs are frozen at t = 0. The end
+        state is the start of the simulation.
+        """
+        m = self.model
+        if not m.mechanical or self._start_of_x is None:
+            return x, z
+        if "static" not in self._cache:
+            xs, t = self._dae["x"], m.t
+            start = ca.substitute(self._start_of_x, t, ca.SX(0))
+            ode = ca.substitute(self._dae["ode"], t, ca.SX(0))
+            positions = sorted(i for i, _ in m.mechanical)
+            velocities = {j for _, j in m.mechanical}
+            moving = ca.vertcat(*[xs[i] for i in positions])
+            speeds = ca.vertcat(*[ode[i] for i in positions])
+            # other states keep their start value for the current positions, exactly
+            follow = ca.mtimes(ca.jacobian(start, moving), speeds)
+            rates = []
+            for i in range(xs.numel()):
+                if i in positions:
+                    rates.append(ode[i])
+                elif i in velocities:
+                    rates.append(ode[i] - _RELAX_RATE * xs[i])
+                else:
+                    rates.append(follow[i])
+            dae = {"x": xs, "z": self._dae["z"], "p": m.p, "ode": ca.vertcat(*rates),
+                   "alg": ca.substitute(self._dae["alg"], t, ca.SX(0))}
+            self._cache["static"] = ca.integrator(
+                "relax", "idas", dae, 0.0, [0.03],
+                {"reltol": 1e-8, "abstol": 1e-8, "max_num_steps": 200000,
+                 "disable_internal_warnings": True})
+        try:
+            out = _quiet(self._cache["static"], io.StringIO(), x0=x, z0=z, p=p)
+        except RuntimeError as err:
+            raise SolverError(f"static initialisation failed: the masses found no equilibrium "
+                              f"at t = 0 ({str(err).splitlines()[-1][:120]})") from None
+        x_eq, z_eq = np.array(out["xf"]).ravel(), np.array(out["zf"]).ravel()
+        speeds = [abs(x_eq[j] * self._xn[j]) for _, j in m.mechanical]
+        if max(speeds) > 1e-6:
+            worst = m.x_names[m.mechanical[int(np.argmax(speeds))][1]]
+            raise SolverError(f"static initialisation did not settle: {worst} still moves at "
+                              f"{max(speeds):.3g} m/s (an unstable or unsupported mass?)")
+        for _, j in m.mechanical:
+            x_eq[j] = 0.0
+        return x_eq, z_eq
 
     def _failure(self, F: ca.Function, err: RuntimeError, said: str, t0: float,
                  seg: np.ndarray, x: np.ndarray, z: np.ndarray, p: np.ndarray, rtol: float,
-                 x_nominal: np.ndarray, max_step: float) -> SolverError:
+                 max_step: float) -> SolverError:
         """Say when the integrator stopped, why, and which states moved fastest just before."""
         text = str(err)
         reason = text.split("returned", 1)[-1].split(".")[0].strip(' "') if "returned" in text \
@@ -135,7 +227,7 @@ class Simulator:
         x_last, z_last, t_last = x, z, t0
         if len(good):
             try:
-                out = _quiet(self._integrator(t0, good, rtol, x_nominal, max_step), io.StringIO(),
+                out = _quiet(self._integrator(t0, good, rtol, max_step), io.StringIO(),
                              x0=x, z0=z, p=p)
                 x_last, z_last = np.array(out["xf"])[:, -1], np.array(out["zf"])[:, -1]
                 t_last = float(good[-1])
@@ -146,16 +238,10 @@ class Simulator:
         if names:
             d = self._dae
             rhs = ca.Function("rhs", [d["t"], d["x"], d["z"], d["p"]], [d["ode"]])
-            rate = np.array(rhs(t_last, x_last, z_last, p)).ravel()
+            rate = np.array(rhs(t_last, x_last, z_last, p)).ravel()  # scaled: per nominal
             bad = [i for i in range(len(names)) if not np.isfinite(x_last[i] + rate[i])]
-            order = bad or list(np.argsort(-np.abs(rate) / x_nominal)[:3])
-            culprits = f"; fastest-changing states at t = {t_last:.6g} s: " + ", ".join(
-                f"{names[i]} = {x_last[i]:.4g} (d/dt {rate[i]:.3g})" for i in order)
+            order = bad or list(np.argsort(-np.abs(rate))[:3])
+            culprits = "; fastest-changing states at t = {:.6g} s: ".format(t_last) + ", ".join(
+                f"{names[i]} = {x_last[i] * self._xn[i]:.4g} (d/dt {rate[i] * self._xn[i]:.3g})"
+                for i in order)
         return SolverError(f"IDAS failed at t = {t_fail:.6g} s ({reason}){culprits}")
-
-
-def _quiet(F: ca.Function, sink: io.StringIO, **inputs: object) -> dict:
-    """Call an integrator with SUNDIALS' and CasADi's own messages caught in ``sink`` (they
-    reach the user through the SolverError instead)."""
-    with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
-        return F(**inputs)
