@@ -92,8 +92,8 @@ def test_structural_problem_from_the_console_script(tmp_path):
 
 
 @pytest.mark.parametrize("fluid, fragment", [
-    ("iso4113", "IDAS failed at t = "),          # p is algebraic: the solver breaks down
-    ("constant", "not finite from t = "),        # p is explicit: the outputs turn NaN
+    ("iso4113", "ran out at t = "),
+    ("constant", "ran out at t = "),
 ])
 def test_solver_failure_says_when_and_what(fluid, fragment, tmp_path, capsys):
     # a 1 mm3 chamber drained at 1 kg/s is empty after 0.8 us: no pressure law holds beyond
@@ -109,5 +109,6 @@ def test_solver_failure_says_when_and_what(fluid, fragment, tmp_path, capsys):
     assert main(["simulate", str(path)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
-    assert fragment in err[0]
-    assert "cv.p" in err[0] or "node[sink.port]" in err[0]
+    assert fragment in err[0] and "node[sink.port].m" in err[0]
+    t_out = float(err[0].split("ran out at t = ")[1].split()[0])
+    assert 0.5e-6 < t_out < 5e-6  # 1 mm3 of oil (0.8 mg) lasts 0.8 us at 1 kg/s

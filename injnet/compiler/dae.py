@@ -53,6 +53,8 @@ class Model:
     start_of_x: ca.SX | None = None
     #: (position, velocity) state indices of every mass-carrying node
     mechanical: list[tuple[int, int]] = field(default_factory=list)
+    #: state indices of the fluid mass of every node with a volume
+    storage: list[int] = field(default_factory=list)
 
     def breakpoint_times(self, p: np.ndarray) -> list[float]:
         """The sorted instants of input corners for parameter values ``p``."""
@@ -136,6 +138,7 @@ class _Builder:
         self.outputs: list[tuple[str, ca.SX, str]] = []
         self.z_start: dict[str, ca.SX] = {}
         self.mechanical: list[tuple[int, int]] = []
+        self.storage: list[int] = []
 
     def parameter(self, name: str, value: float) -> ca.SX:
         sym = ca.SX.sym(name)
@@ -311,6 +314,7 @@ class _Builder:
         m0 = sum((fluid.rho_storage(st.amounts.get("p0") if st.amounts.get("p0") is not None else p0s[0])
                   * st.amounts["volume"] for st in own), ca.SX(0))
         m0 = ca.substitute(m0, p, p0s[0])  # volumes that breathe with pressure start at p0
+        self.storage.append(len(self.states))
         mass = self.state(f"node[{node.name}].m", m0, 0.0)
         drawn = sum((st.amounts.get("mdot", 0) for st in own), ca.SX(0))
         self.records.derivatives[mass.name()] = Definition(
@@ -400,7 +404,8 @@ class _Builder:
             y_units=[u for _, _, u in self.outputs], x0=x0, z_guess=guesses,
             x_nominal=x_nominal, z_nominal=z_nominal, p_default=np.array(self.p_default),
             breakpoints=_vec(rec.breakpoints), settings=dict(self.circuit.settings),
-            nodes=nodes, start_of_x=start_of_x, mechanical=self.mechanical)
+            nodes=nodes, start_of_x=start_of_x, mechanical=self.mechanical,
+            storage=self.storage)
 
     def _guesses(self, nodes: list[Node], across: dict[int, dict[str, ca.SX]],
                  z_list: list[ca.SX], x: ca.SX, x0: ca.SX, resolved: dict[str, ca.SX]) -> ca.SX:

@@ -138,6 +138,14 @@ class Simulator:
         T = np.array(times)
         X, Z = np.array(xs).T, np.array(zs).T
         N = len(T)
+        if m.storage:
+            masses = X[m.storage] * self._xn[m.storage, None]
+            if np.any(masses < 0):
+                row, col = np.unravel_index(int(np.argmin(masses)), masses.shape)
+                first = int(np.argmax(np.any(masses < 0, axis=0)))
+                raise SolverError(
+                    f"the fluid of {m.x_names[m.storage[row]]} ran out at t = {T[first]:.6g} s "
+                    "(its mass went negative: more is drawn from the volume than it holds)")
         if N not in self._y_mapped:
             self._y_mapped[N] = self._y.map(N)
         Y = np.array(self._y_mapped[N](T.reshape(1, -1), X, Z if Z.size else np.zeros((0, N)),
