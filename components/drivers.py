@@ -10,6 +10,7 @@ from __future__ import annotations
 import casadi as ca
 
 from injnet.core.declarations import Parameter, Variable
+from injnet.core.errors import CircuitError
 
 from .electrical import _TwoPin
 
@@ -50,36 +51,56 @@ class VoltagePulse(_TwoPin):
 class PeakAndHold(_TwoPin):
     """Peak-and-hold solenoid driver: a voltage source with current regulation.
 
-    Reference current i_ref: i_peak from t_start for t_peak, then i_hold until the end of the
-    energising time t_start + ET, then 0. The driver applies u = clip(K (i_ref - i), V_min,
-    V_supply): full supply (boost) voltage until the current reaches the reference, then the
-    voltage that holds it there (a proportional regulator of gain K standing in for the
-    chopper's average), and V_min (negative: fast quench) to drive the current down. A large K
-    makes it current-controlled; a small one lets the supply voltage limit the rise.
+    Reference current i_ref of one pulse: i_peak from its start for t_peak, then i_hold until
+    the end of its energising time, then 0. The main pulse starts at t_start and lasts ET;
+    with ET_pilot a pilot pulse of that length comes first, and the main follows after a
+    dwell (from the end of the pilot command to the start of the main one). The driver applies
+    u = clip(K (i_ref - i), V_min, V_supply): full supply (boost) voltage until the current
+    reaches the reference, then the voltage that holds it there (a proportional regulator of
+    gain K standing in for the chopper's average; the current settles R i / K below the
+    reference), and V_min (negative: fast quench) to drive it down. A large K makes the
+    driver current-controlled; a small one lets the supply voltage limit the rise.
 
-    Parameters: i_peak [A], t_peak [s], i_hold [A], ET [s] energising time, t_start [s],
-    V_supply [V], V_min [V], K [V/A] regulator gain.
-    Ports: p, n (electrical, the coil between them). Variables: u [V], i [A] coil current
-    (p -> n through the driver is -i: it delivers), i_ref [A].
+    Parameters: i_peak [A], t_peak [s], i_hold [A], ET [s] energising time of the main pulse,
+    t_start [s], ET_pilot [s] and dwell [s] (optional pilot), V_supply [V], V_min [V],
+    K [V/A] regulator gain.
+    Ports: p, n (electrical, the coil between them). Variables: u [V], i [A] (p -> n through
+    the driver: minus the coil current), i_ref [A].
     """
 
     type_name = "peak_and_hold"
     i_peak = Parameter("A", "peak current", min=0)
     t_peak = Parameter("s", "duration of the peak phase", min=0)
     i_hold = Parameter("A", "hold current", min=0)
-    ET = Parameter("s", "energising time (from t_start)", min=0)
-    t_start = Parameter("s", "start of energising", default=0.0, min=0)
+    ET = Parameter("s", "energising time of the main pulse", min=0)
+    t_start = Parameter("s", "start of energising (of the pilot when there is one)",
+                        default=0.0, min=0)
+    ET_pilot = Parameter("s", "energising time of a pilot pulse", min=0, optional=True)
+    dwell = Parameter("s", "dwell from the end of the pilot to the start of the main",
+                      min=0, optional=True)
     V_supply = Parameter("V", "supply (boost) voltage", default=48.0, min=0, exclusive_min=True)
     V_min = Parameter("V", "lowest voltage (negative: fast quench)", default=-48.0, max=0)
     K = Parameter("V/A", "regulator gain", default=100.0, min=0, exclusive_min=True)
     i_ref = Variable("A", "reference current", nominal=10.0)
 
-    def equations(self, s):
-        t_hold, t_end = s.t_start + ca.fmin(s.t_peak, s.ET), s.t_start + s.ET
-        for instant in (s.t_start, t_hold, t_end):
+    def check(self):
+        if len(self.given("ET_pilot", "dwell")) == 1:
+            raise CircuitError("a pilot needs both ET_pilot and dwell")
+
+    def pulse(self, s, start: ca.SX, length: ca.SX) -> ca.SX:
+        """i_ref of one pulse, declaring its corners as breakpoints."""
+        t_hold, t_end = start + ca.fmin(s.t_peak, length), start + length
+        for instant in (start, t_hold, t_end):
             s.breakpoint(instant)
-        active = ca.if_else(s.time >= s.t_start, 1, 0) * ca.if_else(s.time < t_end, 1, 0)
-        s.i_ref = active * ca.if_else(s.time < t_hold, s.i_peak, s.i_hold)
+        active = ca.if_else(s.time >= start, 1, 0) * ca.if_else(s.time < t_end, 1, 0)
+        return active * ca.if_else(s.time < t_hold, s.i_peak, s.i_hold)
+
+    def equations(self, s):
+        if s.ET_pilot is not None:
+            main_start = s.t_start + s.ET_pilot + s.dwell
+            s.i_ref = self.pulse(s, s.t_start, s.ET_pilot) + self.pulse(s, main_start, s.ET)
+        else:
+            s.i_ref = self.pulse(s, s.t_start, s.ET)
         self.pins(s)
         coil_current = -s.i  # the driver delivers the coil current from its p pin
         s.residual(s.p.V - s.n.V

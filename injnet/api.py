@@ -8,36 +8,45 @@ from pathlib import Path
 
 from .compiler.dae import Model, compile_circuit
 from .core.circuit import Circuit
-from .core.declarations import Ref, Table
+from .core.declarations import Parameter, Ref, Table
 from .core.errors import CircuitError, InjnetError, suggest
 from .io.yaml_loader import load_circuit
 from .solver.results import Results
 from .solver.simulate import Simulator
 
-__all__ = ["compile_circuit", "load_circuit", "simulate", "simulator_for", "split_overrides"]
+__all__ = ["compile_circuit", "load_circuit", "parameter_declaration", "simulate",
+           "simulator_for", "split_overrides"]
 
 
-def split_overrides(circuit: Circuit, overrides: Mapping[str, object]) -> dict[str, object]:
+def parameter_declaration(circuit: Circuit, key: str, flag: str = "--set") -> Parameter:
+    """The declaration of "comp.param" (or "fluid.param"); a clear error naming the nearest
+    names when there is none."""
+    comp_name, _, param = key.partition(".")
+    if comp_name == "fluid":
+        declared = circuit.fluid.parameters
+        owner = f"fluid '{circuit.fluid.model_name}'"
+    elif comp_name in circuit.components:
+        declared = circuit.components[comp_name].parameters
+        owner = f"component '{comp_name}' ({circuit.components[comp_name].type_name})"
+    else:
+        raise CircuitError(f"{flag} {key}: no component '{comp_name}'"
+                           f"{suggest(comp_name, [*circuit.components, 'fluid'])}")
+    if param not in declared:
+        raise CircuitError(f"{flag} {key}: {owner} has no parameter '{param}'"
+                           f"{suggest(param, declared)}")
+    return declared[param]
+
+
+def split_overrides(circuit: Circuit, overrides: Mapping[str, object],
+                    flag: str = "--set") -> dict[str, object]:
     """Validate {"comp.param": value} against the declarations; return SI values by name."""
     converted: dict[str, object] = {}
     for key, raw in overrides.items():
-        comp_name, _, param = key.partition(".")
-        if comp_name == "fluid":
-            declared = circuit.fluid.parameters
-            owner = f"fluid '{circuit.fluid.model_name}'"
-        elif comp_name in circuit.components:
-            declared = circuit.components[comp_name].parameters
-            owner = f"component '{comp_name}' ({circuit.components[comp_name].type_name})"
-        else:
-            raise CircuitError(f"--set {key}: no component '{comp_name}'"
-                               f"{suggest(comp_name, [*circuit.components, 'fluid'])}")
-        if param not in declared:
-            raise CircuitError(f"--set {key}: {owner} has no parameter '{param}'"
-                               f"{suggest(param, declared)}")
+        declaration = parameter_declaration(circuit, key, flag)
         try:
-            converted[key] = declared[param].convert(raw)
+            converted[key] = declaration.convert(raw)
         except InjnetError as err:
-            raise CircuitError(f"--set {key}: {err.message}") from None
+            raise CircuitError(f"{flag} {key}: {err.message}") from None
     return converted
 
 

@@ -29,9 +29,10 @@
 #   solenoid geometry: as models/solenoid_actuator.yaml (142 uH at rest, the paper's order)
 #   driver: 20 A peak for 0.25 ms, 13 A hold, 48 V, -48 V quench; start at 0.2 ms
 #   deformation: the stop chain piston -> contact -> rod (moving parts and nozzle lumped in an
-#   equivalent D41 rod, 60 mm x 1.65 mm2 = 5.8e6 N/m; a real push rod alone is ~4x stiffer)
-#   -> holder -> body spring k_B (5e7 N/m, with the body's pressure load on 13.7 mm2) is set
-#   to give K1 = 1.59 um/MPa with 0.41 um/MPa from the body; the valve stop holder: k_Bc
+#   equivalent D41 rod, 60 mm x 1.31 mm2 = 4.6e6 N/m; a real push rod alone is ~5x stiffer)
+#   -> holder -> body spring k_B (5e7 N/m, with the body's pressure load on 15.1 mm2) is set
+#   to give K1 = 1.59 um/MPa with 0.41 um/MPa from the body, for the stop load measured in
+#   this model (5.4 N/MPa: the piston pushed up against the stop); the valve stop holder: k_Bc
 #   5e7 N/m under a 3 mm2 pressure load gives -0.06 um/MPa; structural damping of these
 #   compliant parts about 0.7 of critical (without it they ring undamped at ~30 kHz)
 #   nozzle: 7 holes of 0.14 mm; transient coefficient 0.55 at xi0 = 60 um, 0.75 at
@@ -113,12 +114,12 @@ components:
   seat_face:    {type: piston, D_p: 2.5 mm}
   top_stop:     {type: contact, gap: 364 um, k: 1e9 N/m, c: 500 N*s/m, delta_t: 0.5 um}
   stop_piece:   {type: mass, m: 2 g}
-  parts:        {type: rod, l0: 60 mm, A: 1.646 mm^2}
+  parts:        {type: rod, l0: 60 mm, A: 1.309 mm^2}
   parts_loss:   {type: damper, c: 150 N*s/m}
   holder:       {type: mass, m: 2 g}
   body:         {type: spring, k: 5e7 N/m}
   body_loss:    {type: damper, c: 450 N*s/m}
-  stretch:      {type: piston, D_p: 4.177 mm}
+  stretch:      {type: piston, D_p: 4.385 mm}
   ground:       {type: fixed}
   # --- nozzle ----------------------------------------------------------------------------
   seat:   {type: cone_poppet, D_seat: 2.5 mm, alpha: 30 deg, cd: 0.85, pressure_force: 0,

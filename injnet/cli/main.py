@@ -36,11 +36,46 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     print(f"{circuit.name}: simulated {results.time[-1] * 1e3:.4g} ms in "
           f"{stats['wall_time'] * 1e3:.1f} ms ({int(stats['nsteps'])} steps), "
           f"{len(results.columns)} variables")
+    injector = "injector" in circuit.report
+    if injector:
+        from ..analysis.injection import summarize
+
+        print(summarize(circuit, results).text())
     if args.out:
         results.to_csv(args.out)
         print(f"wrote {args.out}")
     if args.plot:
-        results.plot(args.plot)
+        if injector:
+            from ..analysis.injection import injector_sheet
+
+            injector_sheet(circuit, results, args.plot)
+        else:
+            results.plot(args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from ..analysis.sweep import parse_values, plot_map, sweep, write_rows
+    from ..api import load_circuit
+
+    circuit = load_circuit(args.file)
+    grid = {}
+    for item in args.param or []:
+        key, sep, text = item.partition("=")
+        if not sep or not text:
+            raise InjnetError(f"--param '{item}': write component.parameter=VALUES, e.g. "
+                              "rail.p=80,100,140MPa or driver.ET=200:1500:100us")
+        grid[key.strip()] = parse_values(circuit, key.strip(), text)
+    if not grid:
+        raise InjnetError("give at least one --param")
+    rows = sweep(args.file, grid, jobs=args.jobs, progress=not args.quiet)
+    out = args.out or f"{circuit.name}_sweep.csv"
+    write_rows(rows, out)
+    failed = [r for r in rows if r.get("error")]
+    print(f"{len(rows)} runs, {len(failed)} failed; wrote {out}")
+    if args.plot and "injector" in circuit.report:
+        plot_map(rows, grid, args.plot)
         print(f"wrote {args.plot}")
     return 0
 
@@ -134,6 +169,18 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
                      help="override a parameter, e.g. --set rail.p=100MPa (repeatable)")
     sim.set_defaults(run=_cmd_simulate)
+    swp = sub.add_parser("sweep", help="run a grid of parameter values in parallel",
+                         description="Run a circuit over a grid of parameter values; one CSV "
+                                     "row per run (injection figures for injectors).")
+    swp.add_argument("file", help="circuit YAML file")
+    swp.add_argument("--param", action="append", metavar="COMP.PARAM=VALUES",
+                     help="values: 80,100,140MPa or start:stop:step with a unit, e.g. "
+                          "driver.ET=200:1500:100us (repeatable; the grid is their product)")
+    swp.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
+    swp.add_argument("--out", help="CSV file (default: <circuit>_sweep.csv)")
+    swp.add_argument("--plot", help="draw the injection map to this image")
+    swp.add_argument("--quiet", action="store_true", help="no progress bar")
+    swp.set_defaults(run=_cmd_sweep)
     chk = sub.add_parser("check", help="compile a circuit and report its equations",
                          description="Compile a circuit and report its DAE and any problem.")
     chk.add_argument("file", help="circuit YAML file")

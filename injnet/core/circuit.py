@@ -31,6 +31,8 @@ class Circuit:
     source: str | None = None
     #: where each component / connection was written, for error messages ("file:line")
     where: dict[str, str] = field(default_factory=dict)
+    #: roles of components for summaries, e.g. {"injector": {"nozzle": "holes", ...}}
+    report: dict[str, dict] = field(default_factory=dict)
 
     def add(self, name: str, type_name: str, **parameters: object) -> Component:
         """Add a component of type ``type_name``; parameters as numbers (SI) or unit strings."""
@@ -68,7 +70,7 @@ class Circuit:
                                    f"{suggest(comp, [*self.components, 'fluid'])}")
         copy = Circuit(self.name, make_fluid(self.fluid.model_name, **fluid_values),
                        {}, list(self.connections), dict(self.settings), self.source,
-                       dict(self.where))
+                       dict(self.where), dict(self.report))
         for name, comp in self.components.items():
             values: dict[str, object] = dict(comp.values)
             values.update(per_component.get(name, {}))

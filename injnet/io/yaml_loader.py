@@ -138,6 +138,17 @@ def parse_circuit(text: str, source: str = "<string>") -> Circuit:
             raise CircuitError(err.message, at(line)) from None
         circuit.where[f"connections.{len(circuit.connections) - 1}"] = at(line)
 
+    report = data.get("report") or {}
+    if report:
+        from ..analysis.injection import check_roles
+
+        try:
+            circuit.report = {k: dict(v) for k, v in report.items()}
+            check_roles(circuit)
+        except (InjnetError, TypeError, ValueError, AttributeError) as err:
+            message = err.message if isinstance(err, InjnetError) else str(err)
+            raise CircuitError(f"report: {message}", at(_line_of(data, "report", 1))) from None
+
     simulation = data.get("simulation") or {}
     if not isinstance(simulation, dict):
         raise CircuitError("'simulation' is a mapping, e.g. {t_end: 5 ms}",

@@ -249,7 +249,7 @@ class Simulator:
             rate = np.array(rhs(t_last, x_last, z_last, p)).ravel()  # scaled: per nominal
             bad = [i for i in range(len(names)) if not np.isfinite(x_last[i] + rate[i])]
             order = bad or list(np.argsort(-np.abs(rate))[:3])
-            culprits = "; fastest-changing states at t = {:.6g} s: ".format(t_last) + ", ".join(
+            culprits = f"; fastest-changing states at t = {t_last:.6g} s: " + ", ".join(
                 f"{names[i]} = {x_last[i] * self._xn[i]:.4g} (d/dt {rate[i] * self._xn[i]:.3g})"
                 for i in order)
         return SolverError(f"IDAS failed at t = {t_fail:.6g} s ({reason}){culprits}")

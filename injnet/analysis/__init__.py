@@ -1,0 +1,1 @@
+"""Analyses on results: what injector engineers read off a run."""

@@ -1,0 +1,137 @@
+"""Parameter studies: a grid of runs of one circuit, in parallel, one row per run.
+
+The circuit is compiled once per worker process; every run passes its parameter values as
+numbers to that compiled model (late binding). A run that fails is reported in its row with
+the cause and does not stop the others.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from ..api import load_circuit, parameter_declaration, simulate, split_overrides
+from ..core.circuit import Circuit
+from ..core.errors import CircuitError, InjnetError
+from ..core.units import to_si
+from .injection import summarize
+
+_RANGE = re.compile(r"^\s*([-+0-9.eE]+)\s*:\s*([-+0-9.eE]+)\s*:\s*([-+0-9.eE]+)\s*(.*?)\s*$")
+
+
+def parse_values(circuit: Circuit, key: str, text: str) -> list[float]:
+    """Values of ``--param key=text``: "80,100,140MPa" (the unit applies to bare numbers) or
+    "200:1500:100us" (start:stop:step, stop included when on the grid). SI floats."""
+    unit = _unit_of(circuit, key)
+    match = _RANGE.match(text)
+    if match:
+        start, stop, step, suffix = match.groups()
+        try:
+            start_v, stop_v, step_v = (to_si(f"{v} {suffix}".strip(), unit)
+                                       for v in (start, stop, step))
+        except InjnetError as err:
+            raise CircuitError(f"--param {key}: {err.message}") from None
+        if step_v <= 0 or stop_v < start_v:
+            raise CircuitError(f"--param {key}={text}: empty range (start <= stop, step > 0)")
+        count = int(np.floor((stop_v - start_v) / step_v + 1e-9)) + 1
+        return [float(f"{start_v + k * step_v:.12g}") for k in range(count)]
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    if not items:
+        raise CircuitError(f"--param {key}: no values")
+    suffix = re.sub(r"^[-+0-9.eE]+\s*", "", items[-1])
+    values = []
+    for item in items:
+        has_unit = re.sub(r"^[-+0-9.eE]+\s*", "", item) != ""
+        raw = item if has_unit or not suffix else f"{item} {suffix}"
+        values.append(float(split_overrides(circuit, {key: raw}, "--param")[key]))  # type: ignore[arg-type]
+    return values
+
+
+def _unit_of(circuit: Circuit, key: str) -> str:
+    return parameter_declaration(circuit, key, "--param").unit
+
+
+_WORKER: dict[str, Circuit] = {}
+
+
+def _start_worker(path: str) -> None:
+    _WORKER["circuit"] = load_circuit(path)
+
+
+def _one_run(point: dict[str, float]) -> dict[str, object]:
+    circuit = _WORKER["circuit"]
+    row: dict[str, object] = dict(point)
+    try:
+        results = simulate(circuit, overrides=point)
+        if "injector" in circuit.report:
+            row.update(summarize(circuit, results).as_row())
+        row["error"] = ""
+    except InjnetError as err:
+        row["error"] = str(err)
+    except Exception as err:  # noqa: BLE001  (one bad run must not stop the map)
+        row["error"] = f"{type(err).__name__}: {err}"
+    return row
+
+
+def sweep(path: str | Path, grid: dict[str, Sequence[float]], jobs: int | None = None,
+          progress: bool = True) -> list[dict[str, object]]:
+    """Run every combination of ``grid`` {"comp.param": [SI values]}; rows in grid order."""
+    points = [dict(zip(grid, combo)) for combo in itertools.product(*grid.values())]
+    if not points:
+        raise CircuitError("the sweep has no runs")
+    from tqdm import tqdm
+
+    with ProcessPoolExecutor(max_workers=jobs, initializer=_start_worker,
+                             initargs=(str(path),)) as pool:
+        rows = list(tqdm(pool.map(_one_run, points), total=len(points), disable=not progress,
+                         desc="runs", unit="run"))
+    return rows
+
+
+def write_rows(rows: list[dict[str, object]], path: str | Path) -> None:
+    """A tidy CSV: one row per run, the parameters first."""
+    import csv
+
+    columns: list[str] = []
+    for row in rows:
+        columns += [k for k in row if k not in columns]
+    with open(path, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns)
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in columns})
+
+
+def plot_map(rows: list[dict[str, object]], grid: dict[str, Sequence[float]], path: str | Path,
+             quantity: str = "injected_mm3") -> None:
+    """The injection map: ``quantity`` against the last parameter, a curve per value of the
+    first one (e.g. injected volume against ET, one curve per rail pressure)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = list(grid)
+    x_key, curve_key = keys[-1], keys[0]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for value in grid[curve_key] if len(keys) > 1 else [None]:
+        chosen = [r for r in rows if (value is None or r[curve_key] == value)
+                  and not r.get("error") and r.get(quantity) is not None]
+        xs = [float(r[x_key]) for r in chosen]
+        ys = [float(r[quantity]) for r in chosen]
+        label = None if value is None else f"{curve_key} = {value:g}"
+        ax.plot(np.array(xs) * (1e6 if x_key.endswith(("ET", "t_start", "dwell")) else 1), ys,
+                "o-", label=label)
+    ax.set_xlabel(f"{x_key} [{'us' if x_key.endswith(('ET', 't_start', 'dwell')) else 'SI'}]")
+    ax.set_ylabel(quantity)
+    ax.grid(True, alpha=0.3)
+    if len(keys) > 1:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

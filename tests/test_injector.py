@@ -1,0 +1,129 @@
+"""The solenoid common-rail injector end to end: summary, mass balance, injection map,
+lift against rail pressure, body deformation, pilot and main, sweeps.
+
+Each injector event takes a second or two; the runs here are the few that show each point.
+"""
+
+import numpy as np
+import pytest
+
+import injnet
+from injnet.analysis.injection import summarize
+from injnet.analysis.sweep import parse_values, sweep
+from injnet.cli.main import main
+from tests.conftest import MODELS
+
+MODEL = MODELS / "solenoid_injector.yaml"
+
+
+@pytest.fixture(scope="module")
+def injector():
+    return injnet.load_circuit(MODEL)
+
+
+def event(circuit, t_end=None, **overrides):
+    results = injnet.simulate(circuit, t_end=t_end, overrides=overrides)
+    return results, summarize(circuit, results)
+
+
+@pytest.fixture(scope="module")
+def main_event(injector):
+    return event(injector)
+
+
+def test_event_summary_is_that_of_a_passenger_car_injector(main_event):
+    _, s = main_event
+    assert 20e-9 < s.volume < 150e-9              # tens of mm^3 at ET 1 ms, 140 MPa
+    assert 100e-6 < s.delay < 800e-6              # hydraulic delay after the command
+    assert s.end > s.start
+    assert 100e-6 < s.needle_lift < 600e-6
+    assert s.valve_lift == pytest.approx(80e-6, rel=0.15)   # pin stroke to its stop
+    assert s.p_cv_min < 0.7 * 140e6 < s.p_cv_max             # the control volume drains
+    assert 0 < s.static_leak < s.dynamic_leak
+
+
+def test_mass_balance_over_an_event(main_event):
+    """fuel supplied = injected + returned + change of what the injector holds."""
+    results, s = main_event
+    assert abs(s.balance_error) < 1e-3
+    nozzle = results["holes.m"][-1]
+    assert nozzle == pytest.approx(s.mass)
+
+
+def test_runs_are_deterministic(injector, main_event):
+    injnet.api._SIMULATORS.clear()  # compile again from scratch
+    again, _ = event(injector)
+    assert np.array_equal(again["holes.mdot"], main_event[0]["holes.mdot"])
+
+
+@pytest.fixture(scope="module")
+def injection_map():
+    grid = {"rail.p": [80e6, 140e6], "driver.ET": [300e-6, 800e-6, 1300e-6]}
+    rows = sweep(MODEL, grid, jobs=2, progress=False)
+    return {(r["rail.p"], r["driver.ET"]): r for r in rows}
+
+
+def test_injection_map_rises_with_et_and_rail_pressure(injection_map):
+    assert not any(r["error"] for r in injection_map.values())
+    volume = {k: r["injected_mm3"] for k, r in injection_map.items()}
+    for p in (80e6, 140e6):
+        ets = sorted(et for pp, et in volume if pp == p)
+        assert all(volume[(p, a)] < volume[(p, b)] for a, b in zip(ets, ets[1:]))
+    for et in (800e-6, 1300e-6):
+        assert volume[(80e6, et)] < volume[(140e6, et)]
+    # magnitudes of published UNIJET / CRI maps: a pilot of a few mm^3 at ET 300 us, tens of
+    # mm^3 for the main at 140 MPa
+    assert 0.5 < volume[(140e6, 300e-6)] < 10
+    assert 20 < volume[(140e6, 800e-6)] < 100
+
+
+def test_maximum_lift_grows_with_rail_pressure_at_the_slope_of_d11(injector):
+    lifts = [event(injector, t_end=5e-3, **{"rail.p": p, "driver.ET": "2.2 ms"})[1].needle_lift
+             for p in ("80 MPa", "160 MPa")]
+    slope = (lifts[1] - lifts[0]) / 80  # [m/MPa]
+    assert slope == pytest.approx(1.59e-6, rel=0.10)   # K1 = 1.59 um/MPa
+    assert lifts[0] == pytest.approx(364e-6 + 80 * 1.59e-6, rel=0.05)  # D11 at 80 MPa
+
+
+def test_body_compliance_raises_the_maximum_lift_by_the_papers_share(injector):
+    """With the needle on its stop (long ET), the injector body's stretch adds about
+    0.41 um/MPa to the maximum lift (the paper's body share of K1)."""
+    on = {"driver.ET": "1.8 ms", "rail.p": "140 MPa"}
+    off = {**on, "body.k": "1e11 N/m", "body_c.k": "1e11 N/m"}
+    with_body = event(injector, t_end=5e-3, **on)[1]
+    stiff_body = event(injector, t_end=5e-3, **off)[1]
+    share = (with_body.needle_lift - stiff_body.needle_lift) / 140  # [m/MPa]
+    assert share == pytest.approx(0.41e-6, rel=0.3)
+    assert with_body.volume > stiff_body.volume  # a higher lift injects more
+
+
+def test_pilot_main_dwell_changes_the_main_and_the_pilot_is_small(injector):
+    def total(**overrides):
+        return event(injector, t_end=5e-3, **overrides)[1].mass
+
+    pilot_alone = total(**{"driver.ET": "0.3 ms"})
+    main_alone = total(**{"driver.ET": "0.8 ms"})
+    pilots = [total(**{"driver.ET_pilot": "0.3 ms", "driver.dwell": d, "driver.ET": "0.8 ms"})
+              - pilot_alone for d in ("0.4 ms", "0.8 ms")]
+    assert pilot_alone < 0.1 * main_alone
+    assert abs(pilots[0] - pilots[1]) > 0.01 * main_alone  # the main feels the dwell
+
+
+@pytest.mark.parametrize("param, fragment", [
+    ("rail.pp=1,2MPa", "no parameter 'pp' (did you mean: p?)"),
+    ("driver.ET=5:1:1ms", "empty range"),
+    ("rail.p=80,100ms", "expected Pa"),
+    ("rail.p", "component.parameter=VALUES"),
+])
+def test_bad_sweep_parameters_are_one_line(param, fragment, capsys):
+    assert main(["sweep", str(MODEL), "--param", param, "--quiet"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and fragment in err[0]
+
+
+def test_a_failing_run_is_reported_in_its_row(injector):
+    values = parse_values(injector, "needle_spring.preload", "50,1e7N")
+    rows = sweep(MODEL, {"needle_spring.preload": values, "driver.ET": [300e-6]}, jobs=2,
+                 progress=False)
+    assert rows[0]["error"] == "" and rows[0]["injected_mm3"] > 0
+    assert "static initialisation" in rows[1]["error"]
