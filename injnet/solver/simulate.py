@@ -25,6 +25,8 @@ from ..core.errors import SolverError
 from .results import Results
 
 DEFAULT_POINTS = 500
+# sparse LU on the scaled system: twice as fast as CasADi's default QR on an injector
+LINEAR_SOLVER = "csparse"
 _RELAX_RATE = 2e4  # [1/s] artificial damping of the static initialisation
 
 
@@ -79,7 +81,8 @@ class Simulator:
         key = (t0, tuple(grid), rtol, max_step)
         if key not in self._cache:
             opts = {"reltol": rtol, "abstol": rtol, "max_num_steps": 200000,
-                    "calc_ic": True, "disable_internal_warnings": True}
+                    "calc_ic": True, "disable_internal_warnings": True,
+                    "linear_solver": LINEAR_SOLVER}
             if max_step > 0:
                 opts["max_step_size"] = max_step
             self._cache[key] = ca.integrator("sim", "idas", self._dae, t0, list(grid), opts)
@@ -197,13 +200,15 @@ class Simulator:
                    "alg": ca.substitute(self._dae["alg"], t, ca.SX(0))}
             self._cache["static"] = ca.integrator(
                 "relax", "idas", dae, 0.0, [0.03],
-                {"reltol": 1e-8, "abstol": 1e-8, "max_num_steps": 200000,
-                 "disable_internal_warnings": True})
+                {"reltol": 1e-8, "abstol": 1e-8, "max_num_steps": 20000,
+                 "disable_internal_warnings": True, "linear_solver": LINEAR_SOLVER})
         try:
             out = _quiet(self._cache["static"], io.StringIO(), x0=x, z0=z, p=p)
         except RuntimeError as err:
-            raise SolverError(f"static initialisation failed: the masses found no equilibrium "
-                              f"at t = 0 ({str(err).splitlines()[-1][:120]})") from None
+            code = re.search(r"IDA_[A-Z_]+", str(err))
+            raise SolverError("static initialisation failed: the masses found no equilibrium at "
+                              f"t = 0 ({code.group(0) if code else 'IDAS failed'}; are the "
+                              "loads on some mass unbalanced or beyond its stops?)") from None
         x_eq, z_eq = np.array(out["xf"]).ravel(), np.array(out["zf"]).ravel()
         speeds = [abs(x_eq[j] * self._xn[j]) for _, j in m.mechanical]
         if max(speeds) > 1e-6:
