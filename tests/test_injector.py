@@ -127,3 +127,16 @@ def test_a_failing_run_is_reported_in_its_row(injector):
                  progress=False)
     assert rows[0]["error"] == "" and rows[0]["injected_mm3"] > 0
     assert "static initialisation" in rows[1]["error"]
+
+
+def test_piezo_injector_matches_the_papers_figures():
+    """The piezo paper: poppet (needle) lift ~0.22 mm, an event of ~1 ms, peak fuel mass flow
+    of the order of 0.055 kg/s and volume flow 0.0625 L/s."""
+    circuit = injnet.load_circuit(MODELS / "piezo_injector.yaml")
+    results = injnet.simulate(circuit)
+    s = summarize(circuit, results)
+    assert s.needle_lift == pytest.approx(0.22e-3, rel=0.15)
+    assert 0.5e-3 < s.end - s.start < 1.5e-3
+    assert 0.03 < s.peak_rate < 0.08
+    assert abs(s.balance_error) < 1e-3
+    assert s.dynamic_leak > 0

@@ -146,11 +146,12 @@ def summarize(circuit: Circuit, results: Results) -> InjectionSummary:
         return float(np.max(x) - x[0])
 
     def passed(role: str) -> float | None:
+        """Volume that went through the role's flow paths, whichever way each is drawn."""
         names = roles.get(role)
         if not names:
             return None
         names = names if isinstance(names, list) else [names]
-        return sum(_passed(results, n) for n in names) / rho
+        return sum(abs(_passed(results, n)) for n in names) / rho
 
     cv = roles.get("control_volume")
     p_cv = results[f"{cv}.p"] if cv else None
@@ -182,12 +183,11 @@ def injector_sheet(circuit: Circuit, results: Results, path: str) -> None:
     rho = _reference_density(circuit)
     panels = []
     driver = roles.get("driver")
-    if driver:
-        current = f"{driver}.i"
-        panels.append(("drive current [A]", -results[current]) if current in results
-                      else ("drive voltage [V]", results[f"{driver}.u"]))
-        if results[current].max() <= 0 and f"{driver}.u" in results:
-            panels[-1] = ("drive voltage [V]", results[f"{driver}.u"])
+    if driver:  # a current-regulated driver shows its current, a voltage command its voltage
+        if circuit.components[driver].type_name == "peak_and_hold":
+            panels.append(("drive current [A]", -results[f"{driver}.i"]))
+        else:
+            panels.append(("drive voltage [V]", results[f"{driver}.u"]))
     if roles.get("control_valve"):
         x = results[f"{roles['control_valve']}.x"]
         panels.append(("control-valve lift [um]", (x - x[0]) * 1e6))
