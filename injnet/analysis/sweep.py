@@ -56,20 +56,26 @@ def _unit_of(circuit: Circuit, key: str) -> str:
     return parameter_declaration(circuit, key, "--param").unit
 
 
-_WORKER: dict[str, Circuit] = {}
+_WORKER: dict[str, object] = {}
 
 
-def _start_worker(path: str) -> None:
+def _start_worker(path: str, fixed: dict[str, object], traces: tuple[str, ...]) -> None:
     _WORKER["circuit"] = load_circuit(path)
+    _WORKER["fixed"] = fixed
+    _WORKER["traces"] = traces
 
 
 def _one_run(point: dict[str, float]) -> dict[str, object]:
-    circuit = _WORKER["circuit"]
+    circuit: Circuit = _WORKER["circuit"]  # type: ignore[assignment]
     row: dict[str, object] = dict(point)
     try:
-        results = simulate(circuit, overrides=point)
+        results = simulate(circuit, overrides={**_WORKER["fixed"], **point})  # type: ignore[dict-item]
         if "injector" in circuit.report:
             row.update(summarize(circuit, results).as_row())
+        if _WORKER["traces"]:
+            row["_time"] = results.time
+            for name in _WORKER["traces"]:  # type: ignore[union-attr]
+                row[f"_{name}"] = results[name]
         row["error"] = ""
     except InjnetError as err:
         row["error"] = str(err)
@@ -78,33 +84,75 @@ def _one_run(point: dict[str, float]) -> dict[str, object]:
     return row
 
 
-def sweep(path: str | Path, grid: dict[str, Sequence[float]], jobs: int | None = None,
-          progress: bool = True) -> list[dict[str, object]]:
-    """Run every combination of ``grid`` {"comp.param": [SI values]}; rows in grid order."""
-    points = [dict(zip(grid, combo)) for combo in itertools.product(*grid.values())]
+def run_points(path: str | Path, points: list[dict[str, float]],
+               fixed: dict[str, object] | None = None, jobs: int | None = None,
+               progress: bool = True, traces: Sequence[str] = ()) -> list[dict[str, object]]:
+    """Run each point {"comp.param": SI value} (with ``fixed`` overrides on every run) in
+    parallel; rows in the order of the points. ``traces`` keeps those result columns."""
     if not points:
-        raise CircuitError("the sweep has no runs")
+        raise CircuitError("the study has no runs")
     from tqdm import tqdm
 
     with ProcessPoolExecutor(max_workers=jobs, initializer=_start_worker,
-                             initargs=(str(path),)) as pool:
-        rows = list(tqdm(pool.map(_one_run, points), total=len(points), disable=not progress,
+                             initargs=(str(path), dict(fixed or {}), tuple(traces))) as pool:
+        return list(tqdm(pool.map(_one_run, points), total=len(points), disable=not progress,
                          desc="runs", unit="run"))
+
+
+def sweep(path: str | Path, grid: dict[str, Sequence[float]], jobs: int | None = None,
+          progress: bool = True, fixed: dict[str, object] | None = None
+          ) -> list[dict[str, object]]:
+    """Run every combination of ``grid`` {"comp.param": [SI values]}; rows in grid order."""
+    points = [dict(zip(grid, combo)) for combo in itertools.product(*grid.values())]
+    return run_points(path, points, fixed, jobs, progress)
+
+
+def nozzle_study(path: str | Path, nozzle: str, counts: Sequence[int], total_area: float,
+                 jobs: int | None = None, progress: bool = True) -> list[dict[str, object]]:
+    """Hole count against hole size at equal total flow area: for each count n the holes get
+    d = sqrt(4 A / (pi n)). Rows carry the injection figures, the peak mean exit velocity in
+    the holes (volume flow over n pi d^2/4) and the injection-rate trace."""
+    points = [{f"{nozzle}.n": float(n), f"{nozzle}.d": float(np.sqrt(4 * total_area / (np.pi * n)))}
+              for n in counts]
+    rows = run_points(path, points, None, jobs, progress, traces=(f"{nozzle}.mdot", f"{nozzle}.q"))
+    for row in rows:
+        if not row.get("error"):
+            row["exit_velocity_m_s"] = float(np.max(row[f"_{nozzle}.q"])) / total_area
     return rows
-
-
 def write_rows(rows: list[dict[str, object]], path: str | Path) -> None:
     """A tidy CSV: one row per run, the parameters first."""
     import csv
 
     columns: list[str] = []
     for row in rows:
-        columns += [k for k in row if k not in columns]
+        columns += [k for k in row if k not in columns and not k.startswith("_")]
     with open(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=columns)
         writer.writeheader()
         for row in rows:
             writer.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in columns})
+
+
+def plot_traces(rows: list[dict[str, object]], trace: str, label_key: str, path: str | Path,
+                scale: float = 1.0, ylabel: str = "") -> None:
+    """Overlay a kept trace of every run (e.g. the injection rate per hole count)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for row in rows:
+        if not row.get("error"):
+            ax.plot(np.asarray(row["_time"]) * 1e3, np.asarray(row[f"_{trace}"]) * scale,
+                    label=f"{label_key} = {row[label_key]:g}")
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel(ylabel or trace)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def plot_map(rows: list[dict[str, object]], grid: dict[str, Sequence[float]], path: str | Path,

@@ -10,6 +10,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+import numpy as np
+
 from ..core.errors import InjnetError
 
 
@@ -69,13 +71,50 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         grid[key.strip()] = parse_values(circuit, key.strip(), text)
     if not grid:
         raise InjnetError("give at least one --param")
-    rows = sweep(args.file, grid, jobs=args.jobs, progress=not args.quiet)
+    fixed = _parse_sets(args.set or [])
+    from ..api import split_overrides
+
+    split_overrides(circuit, fixed)  # names and units, before any run starts
+    rows = sweep(args.file, grid, jobs=args.jobs, progress=not args.quiet, fixed=fixed)
     out = args.out or f"{circuit.name}_sweep.csv"
     write_rows(rows, out)
     failed = [r for r in rows if r.get("error")]
     print(f"{len(rows)} runs, {len(failed)} failed; wrote {out}")
     if args.plot and "injector" in circuit.report:
         plot_map(rows, grid, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def _cmd_nozzle(args: argparse.Namespace) -> int:
+    from ..analysis.sweep import nozzle_study, plot_traces, write_rows
+    from ..api import load_circuit
+    from ..core.units import to_si
+
+    circuit = load_circuit(args.file)
+    nozzle = circuit.report.get("injector", {}).get("nozzle")
+    if not nozzle:
+        raise InjnetError(f"{args.file}: the nozzle study needs a 'report: injector' with a nozzle")
+    try:
+        counts = [int(c) for c in args.holes.split(",") if c.strip()]
+    except ValueError:
+        raise InjnetError(f"--holes '{args.holes}': a list of whole numbers, e.g. 5,7,9") from None
+    if not counts or min(counts) < 1:
+        raise InjnetError(f"--holes '{args.holes}': at least one count >= 1")
+    holes = circuit.components[nozzle]
+    area = to_si(args.total_area, "m^2") if args.total_area else \
+        float(holes.values["n"]) * np.pi / 4 * float(holes.values["d"]) ** 2
+    rows = nozzle_study(args.file, nozzle, counts, area, jobs=args.jobs, progress=not args.quiet)
+    out = args.out or f"{circuit.name}_nozzle.csv"
+    write_rows(rows, out)
+    for row in rows:
+        print(f"  {int(row[f'{nozzle}.n']):3d} holes of {row[f'{nozzle}.d'] * 1e6:6.1f} um: "
+              + (row["error"] or f"{row['injected_mm3']:.1f} mm^3, peak exit velocity "
+                                 f"{row['exit_velocity_m_s']:.0f} m/s"))
+    print(f"wrote {out}")
+    if args.plot:
+        plot_traces(rows, f"{nozzle}.q", f"{nozzle}.n", args.plot, scale=1e6,
+                    ylabel="injection rate [mm^3/ms]")
         print(f"wrote {args.plot}")
     return 0
 
@@ -176,11 +215,25 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--param", action="append", metavar="COMP.PARAM=VALUES",
                      help="values: 80,100,140MPa or start:stop:step with a unit, e.g. "
                           "driver.ET=200:1500:100us (repeatable; the grid is their product)")
+    swp.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
+                     help="a fixed override for every run, e.g. --set driver.ET_pilot=0.3ms")
     swp.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
     swp.add_argument("--out", help="CSV file (default: <circuit>_sweep.csv)")
     swp.add_argument("--plot", help="draw the injection map to this image")
     swp.add_argument("--quiet", action="store_true", help="no progress bar")
     swp.set_defaults(run=_cmd_sweep)
+    noz = sub.add_parser("nozzle-study", help="hole count against size at equal flow area",
+                         description="Run an injector with n holes of d = sqrt(4 A/(pi n)) for "
+                                     "each count: injection rate shape and exit velocity.")
+    noz.add_argument("file", help="injector YAML file (with a report: injector section)")
+    noz.add_argument("--holes", required=True, help="hole counts, e.g. 5,7,9")
+    noz.add_argument("--total-area", help="total hole area, e.g. '0.108 mm^2' (default: the "
+                                          "file's nozzle)")
+    noz.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
+    noz.add_argument("--out", help="CSV file (default: <circuit>_nozzle.csv)")
+    noz.add_argument("--plot", help="draw the injection-rate traces to this image")
+    noz.add_argument("--quiet", action="store_true", help="no progress bar")
+    noz.set_defaults(run=_cmd_nozzle)
     chk = sub.add_parser("check", help="compile a circuit and report its equations",
                          description="Compile a circuit and report its DAE and any problem.")
     chk.add_argument("file", help="circuit YAML file")
