@@ -5,7 +5,7 @@
 #   N = 32 turns, t3 = 0.65 mm, t4 = 1.5 mm, t5 = 0.05 mm   EQUATIONS.md Table 3
 #   pole areas 30 and 40 mm2, axial gaps 220 um at rest, radial-gap diameters below:
 #     not in the paper; chosen so that the inductance is of the paper's order (134 uH
-#     closed): L = N^2 / R_total = 142 uH at rest, 172 uH at the stop (40 um stroke)
+#     closed): L = N^2 / R_total = 114 uH at rest, 137 uH at the stop (40 um stroke)
 #   coil resistance 0.3 ohm              typical of common-rail solenoid valves (assumed)
 #   driver: 18 A peak for 0.25 ms, 10 A hold, ET 0.6 ms, 48 V boost, -48 V quench
 #                                        a common peak-and-hold pattern (assumed)

@@ -26,7 +26,8 @@
 #   control valve ball 0.9 mm on a 120 deg seat (theta 60 deg) with a 0.5 mm bore: 0.16 mm2
 #   seated (22 N at 140 MPa, 25 N at 160, held by the 35 N spring); its curtain at full lift
 #   (1.05e-7 m2) exceeds the A hole (6.2e-8 m2), so A controls the outflow, as the paper says
-#   solenoid geometry: as models/solenoid_actuator.yaml (142 uH at rest, the paper's order)
+#   solenoid geometry: as models/solenoid_actuator.yaml (114 uH at rest, 172 uH closed after
+#   the 80 um stroke; the paper: 134 uH closed)
 #   driver: 20 A peak for 0.25 ms, 13 A hold, 48 V, -48 V quench; start at 0.2 ms
 #   deformation: the stop chain piston -> contact -> rod (moving parts and nozzle lumped in an
 #   equivalent D41 rod, 60 mm x 1.31 mm2 = 4.6e6 N/m; a real push rod alone is ~5x stiffer)
