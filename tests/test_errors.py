@@ -34,6 +34,9 @@ CASES = {
     "unknown top key": (GOOD + "simulaton: {}\n", ":10:", "did you mean: simulation"),
     "bad setting": (GOOD.replace("t_end: 1 ms", "t_end: 1 MPa"), ":9:", "simulation.t_end"),
     "duplicate key": (GOOD.replace("  cv:", "  z:   {type: tank}\n  cv:"), ":5:", "appears twice"),
+    "unknown report role": (GOOD + "report: {injector: {nozzle: z, needel: cv}}\n", ":10:",
+                            "unknown injector role 'needel'.*did you mean: needle"),
+    "bad parameter reference": (GOOD.replace("p0: 1 bar", "p0: '@rail.q'"), ":", "@rail.q"),
 }
 
 

@@ -181,7 +181,8 @@ class _Builder:
                     parameters[key] = self.parameter(f"{comp_name}.{key}", float(value))
             out[comp_name] = parameters
         for comp_name, key, ref in refs:
-            where = f"component '{comp_name}', parameter '{key}'"
+            place = self.circuit.where.get(f"components.{comp_name}")
+            where = f"{place + ': ' if place else ''}component '{comp_name}', parameter '{key}'"
             target_comp, _, target_key = ref.target.partition(".")
             target = self.circuit.components.get(target_comp)
             if target is None or target_key not in target.parameters:

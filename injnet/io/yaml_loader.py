@@ -23,6 +23,7 @@ import yaml
 from ..core.circuit import Circuit
 from ..core.errors import CircuitError, InjnetError, suggest
 from ..core.fluid import make_fluid
+from ..core.report import check_roles
 from ..core.units import to_si
 
 _TOP = {"circuit": "name of the circuit", "description": "free text",
@@ -140,8 +141,6 @@ def parse_circuit(text: str, source: str = "<string>") -> Circuit:
 
     report = data.get("report") or {}
     if report:
-        from ..analysis.injection import check_roles
-
         try:
             circuit.report = {k: dict(v) for k, v in report.items()}
             check_roles(circuit)
