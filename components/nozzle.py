@@ -37,11 +37,15 @@ class NozzleHoles(FlowPath):
     component (the holes' coefficient does not close the flow).
     D11–D12 give xi_M = K1 p_r0 + K2 (K1 = 1.59 um/MPa, K2 = 364 um) and xi0 = K3 p_r0 + K4.
 
+    With the hole length l, the wall friction of the hole acts in series:
+    1/mu^2 = 1/mu_h^2 + f l/d with f = max(64/Re, 0.316 Re^-0.25) (D5–D6).
+
     Parameters: n [1] holes, d [m] hole diameter, xi0 [m], mu_d0 [1] = mu_d(xi0), xi_M [m],
     mu_dM [1] = mu_d(xi_M), mu_s [1] steady curve against lift [[xi, mu], ...], tau [s],
-    v_eps [m/s], tau_track [s], orientation [1], x_seat [m], dp_lin [Pa].
+    v_eps [m/s], tau_track [s], orientation [1], x_seat [m], dp_lin [Pa], l [m] (optional).
     Ports: a (sac side), b (outlet), flange (the needle).
-    Variables: xi [m] clearance, mu_d [1] transient curve, mdot, q, dp, lam.
+    Variables: xi [m] clearance, mu_d [1] transient curve, mu [1] coefficient of the flow
+    (mu_h, with friction when l is given), mdot, q, dp, lam.
     State: mu_h [1] discharge coefficient in use, m [kg] mass injected.
     """
 
@@ -65,6 +69,8 @@ class NozzleHoles(FlowPath):
     x_seat = Parameter("m", "needle position when seated", default=0.0)
     dp_lin = Parameter("Pa", "half-width of the smoothed band around dp = 0", default=1e3,
                        min=0, exclusive_min=True)
+    l = Parameter("m", "hole length: adds wall friction f l/d (D5–D6)", min=0,  # noqa: E741
+                  optional=True)
     xi = Variable("m", "needle–seat clearance", nominal=1e-4)
     mu_d = Variable("1", "transient curve mu_d(xi) (D10)")
     mu_h = State("1", "discharge coefficient in use (D13)", nominal=1.0)
@@ -90,7 +96,15 @@ class NozzleHoles(FlowPath):
         s.der.mu_h = (opening * (slope * s.flange.v + (s.mu_d - s.mu_h) / s.tau_track)
                       + dwell * (s.mu_s(xi) - s.mu_h) / s.tau)
         area = s.n * math.pi / 4 * s.d**2
-        rho, _, _ = self.upstream(s, s.d)
-        s.mu = s.mu_h
-        self.through(s, s.mu_h * area * ca.sqrt(2 * rho) * _signed_sqrt(s.dp, s.dp_lin), rho)
+        rho, nu, root = self.upstream(s, s.d)
+        mu = s.mu_h
+        if s.l is not None:
+            # wall friction of the hole in series with the lift-dependent losses (D5–D6):
+            # 1/mu^2 = 1/mu_h^2 + f l/d, f from the Reynolds number of the mu_h jet; this is
+            # what makes many small holes pass less than few large ones of the same area
+            reynolds = ca.fabs(mu) * ca.sqrt(2 / rho) * root * s.d / nu
+            f = ca.fmax(64 / (reynolds + 1e-9), 0.316 * (reynolds + 1e-9) ** -0.25)
+            mu = 1 / ca.sqrt(1 / (mu**2 + 1e-12) + f * s.l / s.d)
+        s.mu = mu
+        self.through(s, mu * area * ca.sqrt(2 * rho) * _signed_sqrt(s.dp, s.dp_lin), rho)
         s.flange.F = 0

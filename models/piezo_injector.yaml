@@ -15,7 +15,8 @@
 #   (pressure-closed), 20 N spring, 5 um tappet clearance
 #   control volume 10 mm3 fed by Z 0.22 mm, drained by A 0.26 mm (cd 0.7); piston 4.3 mm,
 #   needle guide 4.0 mm, seat 2.5 mm at 30 deg, needle stop at 0.22 mm (the paper's lift)
-#   nozzle: 8 holes of 0.14 mm, the lift-history coefficient as in the solenoid injector
+#   nozzle: 8 holes of 0.14 mm, 1 mm long, the lift-history coefficient as in the solenoid
+#   injector
 #   leaks: piston and needle guides, 2.5 um annuli; back pressure 4 MPa; ISO 4113 at 40 degC
 circuit: piezo_injector
 fluid: {model: iso4113, temperature: 40 degC}
@@ -61,6 +62,7 @@ components:
     type: nozzle_holes
     n: 8
     d: 0.14 mm
+    l: 1 mm
     xi0: 60 um
     mu_d0: 0.55
     xi_M: 220 um

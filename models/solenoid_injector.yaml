@@ -36,7 +36,7 @@
 #   this model (5.4 N/MPa: the piston pushed up against the stop); the valve stop holder: k_Bc
 #   5e7 N/m under a 3 mm2 pressure load gives -0.06 um/MPa; structural damping of these
 #   compliant parts about 0.7 of critical (without it they ring undamped at ~30 kHz)
-#   nozzle: 7 holes of 0.14 mm; transient coefficient 0.55 at xi0 = 60 um, 0.75 at
+#   nozzle: 7 holes of 0.14 mm, 1 mm long (wall friction D5–D6); transient coefficient 0.55 at xi0 = 60 um, 0.75 at
 #   xi_M = 500 um; steady curve 0.70 -> 0.86; tau 0.15 ms (D10–D13; K3, K4 not in the text)
 #   needle seat cd 0.85 ("above 0.8 for most lifts"); leaks: annuli of 2.5 um (piston guide,
 #   4.3 mm x 10 mm; needle guide 4 mm x 8 mm); R_T 1 mm; back pressure 4 MPa (a rate-meter
@@ -130,6 +130,7 @@ components:
     type: nozzle_holes
     n: 7
     d: 0.14 mm
+    l: 1 mm
     xi0: 60 um
     mu_d0: 0.55
     xi_M: 500 um

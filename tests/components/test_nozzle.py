@@ -70,3 +70,33 @@ def test_flow_uses_the_coefficient_in_use(cycle):
     k = np.searchsorted(cycle.time, 0.5e-3)
     expected = cycle["holes.mu_h"][k] * area * math.sqrt(2 * rho * 75e6)
     assert cycle["holes.mdot"][k] == pytest.approx(expected, rel=1e-9)
+
+
+def test_hole_friction_follows_d5_d6_and_penalises_small_holes():
+    """Equal total area, 4 holes against 16: the smaller holes have the larger l/d and the
+    lower Reynolds number, so their friction 1/mu^2 = 1/mu_h^2 + f l/d takes more."""
+    def run_holes(n: int):
+        d = math.sqrt(4 * 0.1e-6 / (math.pi * n))
+        res = run(f"""
+        {CONSTANT_FLUID}
+        components:
+          sac:    {{type: pressure_source, p: 80 MPa}}
+          holes:  {{type: nozzle_holes, n: {n}, d: {d}, l: 1 mm, xi0: {XI0}, mu_d0: {MU_D0},
+                   xi_M: {XIM}, mu_dM: {MU_DM}, mu_s: {MU_S}, tau: {TAU}}}
+          cyl:    {{type: pressure_source, p: 5 MPa}}
+          needle: {{type: position_source, x: [[0, 0], [0.2 ms, {XIM}]]}}
+        connections:
+          - [sac.port, holes.a]
+          - [holes.b, cyl.port]
+          - [holes.flange, needle.flange]
+        """, t_end=0.2e-3, dt=1e-5, rtol=1e-8)
+        return res, d
+
+    res, d = run_holes(4)
+    mu_h, mu = res["holes.mu_h"][-1], res["holes.mu"][-1]
+    rho = 830 * math.exp((80e6 - 1e5) / 1.5e9)
+    reynolds = mu_h * math.sqrt(2 * 75e6 / rho) * d / 2.5e-6
+    f = max(64 / reynolds, 0.316 * reynolds**-0.25)
+    assert mu == pytest.approx(1 / math.sqrt(1 / mu_h**2 + f * 1e-3 / d), rel=1e-6)
+    small, _ = run_holes(16)
+    assert small["holes.mdot"][-1] < res["holes.mdot"][-1]
