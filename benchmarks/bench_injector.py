@@ -30,12 +30,18 @@ def main() -> None:
     model = injnet.compile_circuit(circuit)
     compiled = time.perf_counter() - start
     simulator = injnet.Simulator(model)
-    first = simulator.run(4e-3, dt=2e-6, rtol=1e-7, initialize="static")  # builds integrators
+    settings = circuit.settings  # the model's own event: t_end, grid, tolerance
+
+    def event():
+        return simulator.run(settings["t_end"], dt=settings["dt"], rtol=settings["rtol"],
+                             initialize="static")
+
+    first = event()  # builds the integrators
     build_and_run = time.perf_counter() - start - compiled
     runs = []
     for _ in range(3):
         t0 = time.perf_counter()
-        res = simulator.run(4e-3, dt=2e-6, rtol=1e-7, initialize="static")
+        res = event()
         runs.append(time.perf_counter() - t0)
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"solenoid injector: {len(model.x_names)} states, {len(model.z_names)} algebraic")

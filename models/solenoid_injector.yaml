@@ -181,4 +181,4 @@ report:
     return: r_t
     control_flow: valve
     leaks: [r_p, r_n]
-simulation: {t_end: 4 ms, dt: 2 us, rtol: 1e-7, initialize: static}
+simulation: {t_end: 3.5 ms, dt: 2 us, rtol: 1e-7, initialize: static}

@@ -23,7 +23,6 @@ import numpy as np
 
 from ..core.circuit import Circuit
 from ..core.errors import CircuitError
-from ..core.report import check_roles  # noqa: F401  (re-exported)
 from ..solver.results import Results
 
 SOI_THRESHOLD = 0.01  # start/end of injection: the rate crosses 1 % of its peak

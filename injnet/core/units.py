@@ -13,6 +13,7 @@ import pint
 from .errors import CircuitError
 
 _UREG = pint.UnitRegistry()
+_POWER = re.compile(r"(?<=[A-Za-z])([23])\b")
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
@@ -38,6 +39,7 @@ def to_si(value: object, unit: str) -> float:
     number, unit_text = float(match.group(1)), match.group(2)
     if not unit_text:
         return number
+    unit_text = _POWER.sub(r"^\1", unit_text)  # "mm3" -> "mm^3", as engineers write it
     target = _si_unit(unit)
     try:
         quantity = _UREG.Quantity(number, unit_text)

@@ -68,7 +68,6 @@ class Simulator:
             alg = alg / ca.DM(np.where(row_scale > 0, row_scale, 1.0))
         self._dae = {"x": xt, "z": zt, "p": m.p, "t": m.t, "ode": scaled(ode) / scale_x,
                      "alg": alg}
-        self._x_unscaled = x
         self._x0 = ca.Function("x0", [m.p], [x0 / scale_x])
         self._z0 = ca.Function("z0", [m.p], [m.z_guess / scale_z])
         self._y = ca.Function("y", [m.t, xt, zt, m.p], [scaled(m.y)])
