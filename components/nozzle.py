@@ -78,6 +78,8 @@ class NozzleHoles(FlowPath):
     def check(self):
         if self.values["xi_M"] <= self.values["xi0"]:
             raise CircuitError("xi_M must be larger than xi0")
+        if self.values["orientation"] not in (-1.0, 1.0):
+            raise CircuitError("orientation must be +1 or -1")
 
     def transient(self, s, xi: ca.SX) -> ca.SX:
         """D10."""
