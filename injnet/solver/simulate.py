@@ -6,7 +6,8 @@ of its Jacobian row at the start: an injector mixes pressures of 1e8 Pa, masses 
 and lifts of 1e-5 m, and unscaled Newton matrices of such a system are too ill-conditioned
 to solve. One rtol then serves every variable (absolute tolerance rtol in scaled units).
 Time tables and drive commands have corners; the integration restarts at each one (a
-breakpoint) instead of stepping across the kink.
+breakpoint) instead of stepping across the kink. A segment that fails is tried once more at a
+tenth of the tolerance (``stats["retries"]`` counts them) before the failure is reported.
 """
 
 from __future__ import annotations
@@ -116,6 +117,7 @@ class Simulator:
         zs: list[np.ndarray] = []
         started = _time.perf_counter()
         counts = {"nsteps": 0, "nfevals": 0, "njevals": 0, "netfails": 0, "nncfails": 0}
+        retries = 0
         for k, (t0, t1) in enumerate(zip(edges, edges[1:])):
             inner = grid[(grid > t0 + tol) & (grid < t1 - tol)]
             # the first output is t0 itself: IDAS reports the consistent algebraic values there
@@ -128,8 +130,15 @@ class Simulator:
             try:
                 out = _quiet(F, said, x0=x, z0=z, p=p)
             except RuntimeError as err:
-                raise self._failure(F, err, said.getvalue(), t0, seg, x, z, p, rtol,
-                                    max_step) from None
+                # one retry of the segment at a tenth of the tolerance: the corrector of a
+                # stiff, non-smooth system (contacts, valves closing) often passes then
+                retry = self._integrator(t0, seg, rtol / 10, max_step)
+                try:
+                    out = _quiet(retry, io.StringIO(), x0=x, z0=z, p=p)
+                    F, retries = retry, retries + 1
+                except RuntimeError:
+                    raise self._failure(F, err, said.getvalue(), t0, seg, x, z, p, rtol,
+                                        max_step) from None
             stats = F.stats()
             for key in counts:
                 counts[key] += stats.get(key, 0) if key != "njevals" else stats.get("n_call_jacF", 0)
@@ -166,7 +175,8 @@ class Simulator:
         units = dict(zip(m.y_names, m.y_units))
         final = dict(zip(m.x_names, (x * self._xn).tolist()))
         final |= dict(zip(m.z_names, (z * self._zn).tolist()))
-        return Results(T, columns, units, stats={"wall_time": wall, **counts}, final=final)
+        return Results(T, columns, units, stats={"wall_time": wall, **counts, "retries": retries},
+                       final=final)
 
     def _static_start(self, x: np.ndarray, z: np.ndarray, p: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray]:
