@@ -127,6 +127,10 @@ def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | N
         settings = circuit.settings
     else:
         simulator = circuit if isinstance(circuit, Simulator) else Simulator(circuit)
+        bad = [k for k, v in overrides.items() if not isinstance(v, (int, float))]
+        if bad:
+            raise CircuitError(f"overrides of a compiled model are SI numbers; {', '.join(bad)} "
+                               "is not (pass the Circuit to convert unit strings)")
         numeric = {k: float(v) for k, v in overrides.items()}  # type: ignore[arg-type]
         settings = simulator.model.settings
     t_end = t_end if t_end is not None else settings.get("t_end")

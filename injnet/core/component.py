@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from .declarations import Parameter, State, Table, Variable
+from .declarations import Parameter, Ref, State, Table, Variable
 from .errors import CircuitError, suggest
 from .ports import Port
 
@@ -77,7 +77,9 @@ class Component:
         try:
             self.check()
         except TypeError:
-            pass  # a check comparing a "@comp.param" reference: its value is known at compile
+            # a check comparing a "@comp.param" reference: its value is known only at compile
+            if not any(isinstance(v, Ref) for v in self.values.values()):
+                raise
         except CircuitError as err:
             raise CircuitError(err.message, where=f"component '{name}' ({self.type_name})") from None
 
