@@ -281,14 +281,12 @@ class Piston(Component):
     D_p = Parameter("m", "piston diameter", min=0, exclusive_min=True)
     D_r = Parameter("m", "rod diameter (0 for a plain piston)", default=0.0, min=0)
     orientation = Parameter("1", "+1: pressure pushes +x; -1: pressure pushes -x", default=1.0,
-                            min=-1, max=1)
+                            choices=(-1.0, 1.0))
     x0 = Parameter("m", "flange position at which the swept volume is zero", default=0.0)
     F = Variable("N", "pressure force on the flange, +x", nominal=1e2)
     V = Variable("m^3", "swept volume added to the node", nominal=1e-9)
 
     def check(self):
-        if self.values["orientation"] not in (-1.0, 1.0):
-            raise CircuitError("orientation must be +1 or -1")
         if self.values["D_r"] >= self.values["D_p"]:
             raise CircuitError("rod diameter D_r must be smaller than piston diameter D_p")
 

@@ -65,7 +65,7 @@ class NozzleHoles(FlowPath):
                       min=0, exclusive_min=True)
     tau_track = Parameter("s", "time constant locking mu_h on mu_d while opening", default=1e-6,
                           min=0, exclusive_min=True)
-    orientation = Parameter("1", "+1: the needle opens in +x", default=1.0, min=-1, max=1)
+    orientation = Parameter("1", "+1: the needle opens in +x", default=1.0, choices=(-1.0, 1.0))
     x_seat = Parameter("m", "needle position when seated", default=0.0)
     dp_lin = Parameter("Pa", "half-width of the smoothed band around dp = 0", default=1e3,
                        min=0, exclusive_min=True)
@@ -78,8 +78,6 @@ class NozzleHoles(FlowPath):
     def check(self):
         if self.values["xi_M"] <= self.values["xi0"]:
             raise CircuitError("xi_M must be larger than xi0")
-        if self.values["orientation"] not in (-1.0, 1.0):
-            raise CircuitError("orientation must be +1 or -1")
 
     def transient(self, s, xi: ca.SX) -> ca.SX:
         """D10."""

@@ -25,7 +25,7 @@ class _Poppet(Restriction):
 
     flange = Flange("the poppet")
     orientation = Parameter("1", "+1: the valve opens when the flange moves in +x; -1: in -x",
-                            default=1.0, min=-1, max=1)
+                            default=1.0, choices=(-1.0, 1.0))
     x_seat = Parameter("m", "flange position when seated", default=0.0)
     pressure_force = Parameter("1", "1: p_a - p_b acts on the seated area; 0: the pressure "
                                "forces are modelled by separate pistons", default=1.0, min=0,
@@ -34,11 +34,6 @@ class _Poppet(Restriction):
     A = Variable("m^2", "geometric flow area", nominal=1e-7)
     F = Variable("N", "hydraulic force opening the valve (pressure + jet)", nominal=1e2)
     F_jet = Variable("N", "jet force, positive opening (P15)", nominal=1.0)
-
-    def check(self):
-        super().check()
-        if self.values["orientation"] not in (-1.0, 1.0):
-            raise CircuitError("orientation must be +1 or -1")
 
     def geometry(self, s, lift: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX | None]:
         """(flow area, hydraulic diameter, seated area, jet angle or None) at ``lift`` >= 0."""

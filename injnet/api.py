@@ -93,37 +93,26 @@ def _values(circuit: Circuit) -> dict[str, float]:
     return values
 
 
-def _changes_structure(circuit: Circuit, key: str, value: object) -> bool:
-    comp_name, _, param = key.partition(".")
-    if comp_name == "fluid":
-        return False
-    comp = circuit.components[comp_name]
-    return (isinstance(value, (Table, Ref)) or param not in comp.values
-            or isinstance(comp.values[param], (Table, Ref)) or comp.parameters[param].structural)
-
-
 def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | None = None,
              dt: float | None = None, rtol: float | None = None,
              overrides: Mapping[str, object] | None = None) -> Results:
     """Simulate a circuit (object, file path, compiled model or simulator).
 
     ``overrides`` {"comp.param": value} change parameters without editing the file. A circuit
-    is compiled once per structure: values that bind to parameters of the compiled DAE are
-    passed as numbers to the same integrator; a change of structure (an optional parameter
-    that was left out, a time table) compiles anew.
+    is compiled once per structure: new numbers for parameters of the compiled DAE are passed
+    to the same integrator; a change of structure (an optional parameter that was left out, a
+    time table, a structural parameter) compiles anew.
     """
     if isinstance(circuit, (str, Path)):
         circuit = load_circuit(circuit)
     overrides = dict(overrides or {})
     if isinstance(circuit, Circuit):
-        values = split_overrides(circuit, overrides)
-        structural = {k: v for k, v in values.items() if _changes_structure(circuit, k, v)}
-        if structural:
-            circuit = circuit.with_overrides(structural)
+        if overrides:
+            # the components are built again with the new values, so every check of theirs
+            # holds; a change of numbers only keeps the structure and its compiled model
+            circuit = circuit.with_overrides(split_overrides(circuit, overrides))
         simulator = simulator_for(circuit)
         numeric = _values(circuit)
-        numeric.update({k: float(v) for k, v in values.items()  # type: ignore[arg-type]
-                        if k not in structural})
         settings = circuit.settings
     else:
         simulator = circuit if isinstance(circuit, Simulator) else Simulator(circuit)

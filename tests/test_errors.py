@@ -63,6 +63,7 @@ def test_bad_circuit_gives_one_located_line(case, tmp_path, capsys):
     (["--set", "rial.p=1"], "did you mean: rail"),
     (["--set", "rail.p"], "component.parameter=VALUE"),
     (["--set", "rail.p=3 s"], "expected Pa"),
+    (["--set", "z.n=0"], ">= 1"),
 ])
 def test_bad_overrides_are_one_line(args, fragment, tmp_path, capsys):
     path = tmp_path / "good.yaml"

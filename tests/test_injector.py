@@ -114,6 +114,7 @@ def test_pilot_main_dwell_changes_the_main_and_the_pilot_is_small(injector):
     ("driver.ET=5:1:1ms", "empty range"),
     ("rail.p=80,100ms", "expected Pa"),
     ("rail.p", "component.parameter=VALUES"),
+    ("driver.ET=-100:500:100us", "out of range"),
 ])
 def test_bad_sweep_parameters_are_one_line(param, fragment, capsys):
     assert main(["sweep", str(MODEL), "--param", param, "--quiet"]) == 1

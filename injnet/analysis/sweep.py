@@ -27,13 +27,14 @@ _RANGE = re.compile(r"^\s*([-+0-9.eE]+)\s*:\s*([-+0-9.eE]+)\s*:\s*([-+0-9.eE]+)\
 def parse_values(circuit: Circuit, key: str, text: str) -> list[float]:
     """Values of ``--param key=text``: "80,100,140MPa" (the unit applies to bare numbers) or
     "200:1500:100us" (start:stop:step, stop included when on the grid). SI floats."""
-    unit = _unit_of(circuit, key)
     match = _RANGE.match(text)
     if match:
         start, stop, step, suffix = match.groups()
+        start_v, stop_v = (float(split_overrides(circuit, {key: f"{v} {suffix}".strip()},
+                                                 "--param")[key])  # type: ignore[arg-type]
+                           for v in (start, stop))
         try:
-            start_v, stop_v, step_v = (to_si(f"{v} {suffix}".strip(), unit)
-                                       for v in (start, stop, step))
+            step_v = to_si(f"{step} {suffix}".strip(), parameter_declaration(circuit, key).unit)
         except InjnetError as err:
             raise CircuitError(f"--param {key}: {err.message}") from None
         if step_v <= 0 or stop_v < start_v:
@@ -50,10 +51,6 @@ def parse_values(circuit: Circuit, key: str, text: str) -> list[float]:
         raw = item if has_unit or not suffix else f"{item} {suffix}"
         values.append(float(split_overrides(circuit, {key: raw}, "--param")[key]))  # type: ignore[arg-type]
     return values
-
-
-def _unit_of(circuit: Circuit, key: str) -> str:
-    return parameter_declaration(circuit, key, "--param").unit
 
 
 _WORKER: dict[str, object] = {}

@@ -55,12 +55,15 @@ class Model:
     mechanical: list[tuple[int, int]] = field(default_factory=list)
     #: state indices of the fluid mass of every node with a volume
     storage: list[int] = field(default_factory=list)
+    _breakpoint_function: ca.Function | None = field(default=None, repr=False)
 
     def breakpoint_times(self, p: np.ndarray) -> list[float]:
         """The sorted instants of input corners for parameter values ``p``."""
         if not self.breakpoints.numel():
             return []
-        values = np.array(ca.Function("bp", [self.p], [self.breakpoints])(p)).ravel()
+        if self._breakpoint_function is None:
+            self._breakpoint_function = ca.Function("bp", [self.p], [self.breakpoints])
+        values = np.array(self._breakpoint_function(p)).ravel()
         return sorted(set(float(v) for v in values))
 
     def parameter_values(self, overrides: dict[str, float] | None = None) -> np.ndarray:

@@ -45,6 +45,8 @@ class Parameter:
     ``curve`` parameters are a table against another quantity, whose SI unit ``curve`` names
     (e.g. a discharge coefficient against lift, ``curve="m"``); the component evaluates them.
     ``exclusive_min`` makes ``min`` a strict bound (e.g. a volume must be > 0).
+    ``choices`` restricts the value to a few numbers (an orientation of +1 or -1); it is
+    checked wherever a value is converted, so a late-bound override cannot slip past it.
     ``structural`` parameters shape the equations (a number of cells): they are numbers at
     compile time, and changing one compiles the circuit anew.
     """
@@ -58,6 +60,7 @@ class Parameter:
     optional: bool = False
     table: bool = False
     curve: str | None = None
+    choices: tuple[float, ...] | None = None
     structural: bool = False
     name: str = field(default="", compare=False)
 
@@ -69,6 +72,8 @@ class Parameter:
         return self.default is None and not self.optional
 
     def range_text(self) -> str:
+        if self.choices is not None:
+            return "one of " + ", ".join(f"{c:+g}" for c in self.choices)
         lo = "" if self.min is None else f"{'>' if self.exclusive_min else '>='} {self.min:g}"
         hi = "" if self.max is None else f"<= {self.max:g}"
         return " and ".join(t for t in (lo, hi) if t)
@@ -94,6 +99,9 @@ class Parameter:
         return value
 
     def check_range(self, value: float) -> None:
+        if self.choices is not None and value not in self.choices:
+            raise CircuitError(f"value {value:g} is not one of "
+                               f"{', '.join(f'{c:+g}' for c in self.choices)}")
         low_bad = self.min is not None and (
             value <= self.min if self.exclusive_min else value < self.min)
         if low_bad or (self.max is not None and value > self.max) or not np.isfinite(value):

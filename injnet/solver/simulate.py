@@ -73,7 +73,6 @@ class Simulator:
         self._z0 = ca.Function("z0", [m.p], [m.z_guess / scale_z])
         self._y = ca.Function("y", [m.t, xt, zt, m.p], [scaled(m.y)])
         self._start_of_x = None if m.start_of_x is None else scaled(m.start_of_x) / scale_x
-        self._breakpoints = ca.Function("bp", [m.p], [m.breakpoints])
         self._y_mapped: dict[int, ca.Function] = {}
         self._cache: dict[tuple, ca.Function] = {}
 
@@ -103,9 +102,7 @@ class Simulator:
         p = m.parameter_values(parameters)
         n = DEFAULT_POINTS if not dt else max(1, math.ceil(t_end / dt - 1e-9))
         grid = np.linspace(0.0, t_end, n + 1)
-        instants = np.array(self._breakpoints(p)).ravel() if m.breakpoints.numel() \
-            else np.zeros(0)
-        corners = sorted({float(b) for b in instants if 0 < b < t_end})
+        corners = [b for b in m.breakpoint_times(p) if 0 < b < t_end]
         edges = [0.0, *corners, t_end]
         x = np.array(self._x0(p)).ravel()
         z = np.array(self._z0(p)).ravel()

@@ -88,3 +88,25 @@ def test_cone_poppet_curtain_is_the_gap_frustum_and_is_capped():
     assert np.allclose(res["valve.A"], np.minimum(curtain, 0.4e-6), rtol=1e-9, atol=1e-18)
     assert res["valve.A"][0] == 0
     assert res["valve.F"][0] == pytest.approx((5e6 - 1e5) * math.pi / 4 * 2e-3**2, rel=1e-9)
+
+
+def test_orientation_is_plus_or_minus_one_even_as_a_late_override():
+    from injnet.core.errors import CircuitError
+    from tests.conftest import circuit
+
+    text = f"""
+    {CONSTANT_FLUID}
+    components:
+      up:    {{type: pressure_source, p: 5 MPa}}
+      valve: {BALL}
+      down:  {{type: tank}}
+      lift:  {{type: position_source, x: 0.01 mm}}
+    connections:
+      - [up.port, valve.a]
+      - [valve.b, down.port]
+      - [valve.flange, lift.flange]
+    """
+    import injnet
+
+    with pytest.raises(CircuitError, match="not one of -1, \\+1"):
+        injnet.simulate(circuit(text), t_end=1e-5, overrides={"valve.orientation": 0.5})
