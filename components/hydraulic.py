@@ -159,6 +159,21 @@ def inlet_loss(r_d: ca.SX) -> ca.SX:
     return k - slopes[-1] * ca.fmax(r_d - _MUNSON_R_D[-1], 0)
 
 
+def vena_contracta(r_d: ca.SX) -> ca.SX:
+    """D7: 1/mu_vc^2 = 1/0.61^2 - 11.4 r/d, capped at mu_vc = 1 (no contraction)."""
+    return 1 / ca.sqrt(ca.fmax(1 / 0.61**2 - 11.4 * r_d, 1))
+
+
+def choked(mu: ca.SX, mu_vc: ca.SX, p_up: ca.SX, p_v: ca.SX, dp: ca.SX) -> ca.SX:
+    """D8–D9: the coefficient of a hole whose non-cavitating coefficient is ``mu``.
+
+    The vena contracta falls below p_v exactly when mu > mu_vc sqrt((p_u - p_v)/|dp|), and the
+    hole then passes that bound (D9); so the law is the smaller of the two, continuous at the
+    onset of cavitation.
+    """
+    return ca.fmin(mu, mu_vc * ca.sqrt(ca.fmax(p_up - p_v, 0) / (ca.fabs(dp) + 1e-6)))
+
+
 class CavitatingOrifice(FlowPath):
     """Orifice with inlet loss, wall friction and cavitation (D5–D9, Von Kuensberg Sarre).
 
@@ -204,10 +219,9 @@ class CavitatingOrifice(FlowPath):
         laminar = 64 * nu * s.l * mu / (s.d**2 * ideal_velocity)
         turbulent = 0.316 * (s.d * ideal_velocity / nu) ** -0.25 * s.l / s.d * ca.fabs(mu) ** 1.75
         s.residual(mu**2 * (k_inlet + 1) + ca.fmax(laminar, turbulent) - 1)
-        s.mu_vc = 1 / ca.sqrt(ca.fmax(1 / 0.61**2 - 11.4 * s.r_d, 1))  # D7, capped at 1
+        s.mu_vc = vena_contracta(s.r_d)
         s.p_vc = p_up - (mu / s.mu_vc) ** 2 * ca.fabs(s.dp)  # D8
-        choked = s.mu_vc * ca.sqrt(ca.fmax(p_up - s.fluid.p_v(), 0) / (ca.fabs(s.dp) + 1e-6))
-        s.mu = ca.fmin(mu, choked)  # D9 where p_vc < p_v; equal to D5 at the onset
+        s.mu = choked(mu, s.mu_vc, p_up, s.fluid.p_v(), s.dp)
         s.cavitating = ca.if_else(s.p_vc < s.fluid.p_v(), 1, 0)
         self.through(s, s.mu * area * ca.sqrt(2 * rho) * s.dp / root, rho)
 

@@ -10,7 +10,7 @@ from injnet.core.declarations import Parameter, State, Variable
 from injnet.core.errors import CircuitError
 from injnet.core.ports import Flange
 
-from .hydraulic import FlowPath, _signed_sqrt
+from .hydraulic import FlowPath, _signed_sqrt, choked, vena_contracta
 
 
 def _smoothstep(u: ca.SX) -> ca.SX:
@@ -39,13 +39,18 @@ class NozzleHoles(FlowPath):
 
     With the hole length l, the wall friction of the hole acts in series:
     1/mu^2 = 1/mu_h^2 + f l/d with f = max(64/Re, 0.316 Re^-0.25) (D5–D6).
+    With the inlet radius r, the holes cavitate as the orifice of D7–D9 does: the coefficient
+    is capped at mu_vc sqrt((p_u - p_v)/(p_u - p_d)), mu_vc from r/d (D7). r is a length, not
+    a ratio, so that at one inlet rounding (hydro-erosive grinding) larger holes, with the
+    smaller r/d, cavitate first.
 
     Parameters: n [1] holes, d [m] hole diameter, xi0 [m], mu_d0 [1] = mu_d(xi0), xi_M [m],
     mu_dM [1] = mu_d(xi_M), mu_s [1] steady curve against lift [[xi, mu], ...], tau [s],
-    v_eps [m/s], tau_track [s], orientation [1], x_seat [m], dp_lin [Pa], l [m] (optional).
+    v_eps [m/s], tau_track [s], orientation [1], x_seat [m], dp_lin [Pa], l [m] and r [m]
+    (optional).
     Ports: a (sac side), b (outlet), flange (the needle).
     Variables: xi [m] clearance, mu_d [1] transient curve, mu [1] coefficient of the flow
-    (mu_h, with friction when l is given), mdot, q, dp, lam.
+    (mu_h, with friction when l is given and the cavitation cap when r is), mdot, q, dp, lam.
     State: mu_h [1] discharge coefficient in use, m [kg] mass injected.
     """
 
@@ -71,6 +76,7 @@ class NozzleHoles(FlowPath):
                        min=0, exclusive_min=True)
     l = Parameter("m", "hole length: adds wall friction f l/d (D5–D6)", min=0,  # noqa: E741
                   optional=True)
+    r = Parameter("m", "inlet radius of the holes: adds cavitation (D7–D9)", min=0, optional=True)
     xi = Variable("m", "needle–seat clearance", nominal=1e-4)
     mu_d = Variable("1", "transient curve mu_d(xi) (D10)")
     mu_h = State("1", "discharge coefficient in use (D13)", nominal=1.0)
@@ -105,6 +111,8 @@ class NozzleHoles(FlowPath):
             reynolds = ca.fabs(mu) * ca.sqrt(2 / rho) * root * s.d / nu
             f = ca.fmax(64 / (reynolds + 1e-9), 0.316 * (reynolds + 1e-9) ** -0.25)
             mu = 1 / ca.sqrt(1 / (mu**2 + 1e-12) + f * s.l / s.d)
+        if s.r is not None:
+            mu = choked(mu, vena_contracta(s.r / s.d), ca.fmax(s.a.p, s.b.p), s.fluid.p_v(), s.dp)
         s.mu = mu
         self.through(s, mu * area * ca.sqrt(2 * rho) * _signed_sqrt(s.dp, s.dp_lin), rho)
         s.flange.F = 0

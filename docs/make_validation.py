@@ -14,7 +14,7 @@ import numpy as np
 
 import injnet
 from injnet.analysis.injection import injector_sheet, summarize
-from injnet.analysis.sweep import plot_map, sweep
+from injnet.analysis.sweep import nozzle_study, plot_map, plot_traces, sweep
 from injnet.io.yaml_loader import parse_circuit
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -75,14 +75,14 @@ def events() -> tuple[list[str], dict]:
                      364 + 1.59 * 80, "um"))
     lines.append(row("body share of the lift slope", "paper: 0.41 um/MPa", body, 0.41, "um/MPa"))
     for p, paper in ((140, 4.3), (80, 3.6)):
-        on = summarize(c, injnet.simulate(c, overrides={"rail.p": f"{p} MPa",
-                                                       "driver.ET": "1.23 ms"})).volume
-        off = summarize(c, injnet.simulate(c, overrides={
-            "rail.p": f"{p} MPa", "driver.ET": "1.23 ms", "body.k": 1e11, "body_c.k": 1e11})).volume
+        on = summarize(c, injnet.simulate(c, t_end=5e-3, overrides={
+            "rail.p": f"{p} MPa", "driver.ET": "1.23 ms"}))
+        off = summarize(c, injnet.simulate(c, t_end=5e-3, overrides={
+            "rail.p": f"{p} MPa", "driver.ET": "1.23 ms", "body.k": 1e11, "body_c.k": 1e11}))
         lines.append(row(f"volume lost without body compliance, {p} MPa, ET 1230 us",
-                         "paper Fig. 13", 100 * (1 - off / on), paper, "%",
-                         "NOT reproduced: at ET 1230 us the needle here is still ballistic, "
-                         "so the stop (where k_B acts) is not reached"))
+                         "paper Fig. 13", 100 * (1 - off.volume / on.volume), paper, "%",
+                         f"k_B, k_Bc set to 1e11 N/m; max needle lift {on.needle_lift * 1e6:.0f} um "
+                         f"-> {off.needle_lift * 1e6:.0f} um"))
     p = injnet.load_circuit(PIEZO)
     pr = injnet.simulate(p)
     injector_sheet(p, pr, FIGURES / "piezo_injector.png")
@@ -115,6 +115,28 @@ def maps() -> list[str]:
     totals = [r["injected_mm3"] for r in rows]
     lines.append(row("pilot + main volume, spread over dwell 0.2–1.0 ms", "pressure waves",
                      max(totals) - min(totals), None, "mm^3", "pilot 0.3 ms + main 0.8 ms"))
+    return lines
+
+
+def nozzle() -> list[str]:
+    """Hole count at equal total area (7 x 0.14 mm), rounded and sharp inlets."""
+    area = 7 * math.pi / 4 * 0.14e-3**2
+    lines = ["", "Nozzle study, equal total hole area 0.108 mm^2, ET 1 ms, 140 MPa "
+             "(`injnet nozzle-study`):", "",
+             "| inlet radius | holes | diameter [um] | injected [mm^3] | peak exit velocity [m/s] "
+             "| mu at peak rate |", "|---|---|---|---|---|---|"]
+    for inlet in ("20 um", "5 um"):
+        rows = nozzle_study(SOLENOID, "holes", [3, 5, 7, 10], area, progress=False,
+                            fixed={"holes.r": inlet})
+        if inlet == "20 um":
+            plot_traces(rows, "holes.q", "holes.n", FIGURES / "nozzle_study.png", scale=1e6,
+                        ylabel="injection rate [mm^3/ms]")
+        lines += [f"| {inlet} | {r['holes.n']:.0f} | {r['holes.d'] * 1e6:.1f} | "
+                  f"{r['injected_mm3']:.2f} | {r['exit_velocity_m_s']:.0f} | {r['mu_at_peak']:.3f} |"
+                  for r in rows]
+    lines += ["", "Rounded inlets: wall friction (D5–D6, larger l/d) makes many small holes pass "
+              "less. Sharp inlets: the large holes, at the smaller r/d, cavitate (D7–D9) and the "
+              "order turns."]
     return lines
 
 
@@ -157,7 +179,8 @@ def main() -> None:
             "No published injection map with numbers was available among the stored sources; the",
             "map is compared with the magnitudes the project asked for (a pilot of a few mm^3 at",
             "ET 300 us, tens of mm^3 at ET 1000 us and 140 MPa) and should be checked against a",
-            "measured UNIJET/CRI map when one is at hand.", "",
+            "measured UNIJET/CRI map when one is at hand.", *nozzle(), "",
+            "![nozzle study: injection rate per hole count](figures/nozzle_study.png)", "",
             "![solenoid injector](figures/solenoid_injector.png)", "",
             "![injection map](figures/injection_map.png)", "",
             "![pilot and main against dwell](figures/dwell.png)", "",

@@ -1,6 +1,6 @@
 # Solenoid common-rail injector, Bosch UNIJET type, after Dongiovanni & Coppo (EQUATIONS.md
 # D1–D41): rail, line and inlet duct (1-D pipes), control volume with feed hole Z, discharge
-# hole A and the passage R_AZ, control valve (armature and pin, 2 DOF, solenoid with the D26
+# hole A and the piston-dependent passage R_AZ, control valve (armature and pin, 2 DOF, solenoid with the D26
 # magnetic circuit, peak-and-hold driver), control piston + needle (with stops, axial
 # deformation and injector-body springs), delivery chamber, needle seat, sac, nozzle holes with
 # the lift-history discharge coefficient, leakages R_P and R_n into C_T and back through R_T.
@@ -13,12 +13,20 @@
 # CHOSEN (not in the paper; public literature for CRI-type injectors or physics, as noted):
 #   rail outlet throttle 1.2 mm; line 300 mm x 2.4 mm bore, 1.8 mm steel wall (a typical
 #   passenger-car high-pressure line); inlet duct 80 mm x 2 mm in the body
-#   volumes: inlet 150 mm3, delivery chamber 120 mm3, control volume 8 + 4 mm3 split by R_AZ
-#   (a 0.5 mm equivalent passage, fixed), valve chamber 2 mm3, sac 0.4 mm3, C_T 1 cm3 —
-#   orders of magnitude of CRI injectors
-#   control piston 4.3 mm over a 2.0 mm inner face (S*_P under the A-side volume), needle
+#   volumes: inlet 150 mm3, delivery chamber 120 mm3, control volume 40 + 4 mm3 split by R_AZ,
+#   valve chamber 2 mm3, sac 0.4 mm3, C_T 1 cm3 — orders of magnitude of CRI injectors
+#   R_AZ, piston-dependent: a 0.5 mm drilling from the Z side to the A side whose mouth the
+#   piston top covers as it rises (a flat seat 0.7 mm above the piston's rest position, so
+#   the curtain pi d (0.7 mm - x) throttles the last ~125 um below the ceiling; at the D11
+#   maximum lift, 0.59 mm at 140 MPa and 0.61 mm at 160 MPa, it is 12 % and 32 % narrower)
+#   control piston 4.15 mm over a 2.0 mm inner face (S*_P under the A-side volume), needle
 #   guide 4.0 mm, seat line 2.5 mm at 30 deg: the piston is larger than the guide so that
-#   the injector closes when the control volume refills
+#   the injector closes when the control volume refills. The piston and the control volume
+#   set the opening: the needle leaves its seat when the control volume has fallen to ~77 MPa
+#   (140 MPa rail; Z and A settle it at ~69 MPa with the valve open), then rises at ~0.7 m/s.
+#   They were chosen together so that the pilot stays at a few mm3 (ET 300 us) while the
+#   needle nearly reaches its stop by ET 1230 us, where the paper's body-deformation figures
+#   are taken; a 4.3 mm piston over 8 mm3 opens too slowly for that (see docs/validation.md)
 #   masses: piston 4 g, needle 3 g, armature 2.5 g, pin with ball 1.5 g; needle spring
 #   50 N + 30 kN/m; valve spring 35 N + 20 kN/m; stroke of the pin 80 um; a light armature
 #   spring (5 N, 5 kN/m) keeps the armature on the pin's collar, and fuel drag (5 N s/m)
@@ -30,16 +38,18 @@
 #   the 80 um stroke; the paper: 134 uH closed)
 #   driver: 20 A peak for 0.25 ms, 13 A hold, 48 V, -48 V quench; start at 0.2 ms
 #   deformation: the stop chain piston -> contact -> rod (moving parts and nozzle lumped in an
-#   equivalent D41 rod, 60 mm x 1.31 mm2 = 4.6e6 N/m; a real push rod alone is ~5x stiffer)
-#   -> holder -> body spring k_B (5e7 N/m, with the body's pressure load on 15.1 mm2) is set
-#   to give K1 = 1.59 um/MPa with 0.41 um/MPa from the body, for the stop load measured in
-#   this model (5.4 N/MPa: the piston pushed up against the stop); the valve stop holder: k_Bc
+#   equivalent D41 rod, 60 mm x 1.45 mm2 = 5.1e6 N/m; a real push rod alone is ~5x stiffer)
+#   -> holder -> body spring k_B (4.3e7 N/m, with the body's pressure load on 15.1 mm2) is set
+#   to give K1 = 1.59 um/MPa with 0.41 um/MPa from the body, as measured in this model with
+#   the piston pushed up against the stop (ET 2.2 ms, 80 and 160 MPa); the valve stop holder: k_Bc
 #   5e7 N/m under a 3 mm2 pressure load gives -0.06 um/MPa; structural damping of these
 #   compliant parts about 0.7 of critical (without it they ring undamped at ~30 kHz)
-#   nozzle: 7 holes of 0.14 mm, 1 mm long (wall friction D5–D6); transient coefficient 0.55 at xi0 = 60 um, 0.75 at
+#   nozzle: 7 holes of 0.14 mm, 1 mm long (wall friction D5–D6), inlets rounded to r = 20 um
+#   (r/d = 0.14, hydro-erosive grinding; below r/d ~ 0.12 the holes cavitate, D7–D9, as
+#   larger holes of the nozzle study do); transient coefficient 0.55 at xi0 = 60 um, 0.75 at
 #   xi_M = 500 um; steady curve 0.70 -> 0.86; tau 0.15 ms (D10–D13; K3, K4 not in the text)
 #   needle seat cd 0.85 ("above 0.8 for most lifts"); leaks: annuli of 2.5 um (piston guide,
-#   4.3 mm x 10 mm; needle guide 4 mm x 8 mm); R_T 1 mm; back pressure 4 MPa (a rate-meter
+#   4.15 mm x 10 mm; needle guide 4 mm x 8 mm); R_T 1 mm; back pressure 4 MPa (a rate-meter
 #   test bench), tank 1 bar; ISO 4113 at 40 degC
 circuit: solenoid_injector
 fluid: {model: iso4113, temperature: 40 degC}
@@ -53,8 +63,9 @@ components:
   gallery:       {type: chamber, volume: 120 mm^3, p0: "@rail.p"}
   # --- control volume and control valve --------------------------------------------------
   z:       {type: orifice, d: 249 um, cd: 0.69}
-  cv_z:    {type: chamber, volume: 8 mm^3, p0: "@rail.p"}
-  r_az:    {type: orifice, d: 0.5 mm, cd: 0.7}
+  cv_z:    {type: chamber, volume: 40 mm^3, p0: "@rail.p"}
+  r_az:    {type: seat_valve, d: 0.5 mm, cd: 0.7, orientation: -1, x_seat: 0.7 mm,
+            pressure_force: 0}
   cv_a:    {type: chamber, volume: 4 mm^3, p0: "@rail.p"}
   a:       {type: orifice, d: 280 um, cd: 0.67}
   vch:     {type: chamber, volume: 2 mm^3, p0: "@rail.p"}
@@ -106,7 +117,7 @@ components:
   stator:       {type: fixed}
   # --- control piston and needle --------------------------------------------------------
   piston_a:     {type: piston, D_p: 2.0 mm, orientation: -1}
-  piston_z:     {type: piston, D_p: 4.3 mm, D_r: 2.0 mm, orientation: -1}
+  piston_z:     {type: piston, D_p: 4.15 mm, D_r: 2.0 mm, orientation: -1}
   plunger:      {type: mass, m: 4 g}
   push_rod:     {type: contact, k: 5e8 N/m, c: 500 N*s/m, delta_t: 0.5 um}
   needle:       {type: mass, m: 3 g, x_min: 0 m, stop_k: 2e8 N/m, stop_delta: 0.5 um}
@@ -115,10 +126,10 @@ components:
   seat_face:    {type: piston, D_p: 2.5 mm}
   top_stop:     {type: contact, gap: 364 um, k: 1e9 N/m, c: 500 N*s/m, delta_t: 0.5 um}
   stop_piece:   {type: mass, m: 2 g}
-  parts:        {type: rod, l0: 60 mm, A: 1.309 mm^2}
+  parts:        {type: rod, l0: 60 mm, A: 1.45 mm^2}
   parts_loss:   {type: damper, c: 150 N*s/m}
   holder:       {type: mass, m: 2 g}
-  body:         {type: spring, k: 5e7 N/m}
+  body:         {type: spring, k: 4.3e7 N/m}
   body_loss:    {type: damper, c: 450 N*s/m}
   stretch:      {type: piston, D_p: 4.385 mm}
   ground:       {type: fixed}
@@ -131,6 +142,7 @@ components:
     n: 7
     d: 0.14 mm
     l: 1 mm
+    r: 20 um
     xi0: 60 um
     mu_d0: 0.55
     xi_M: 500 um
@@ -139,7 +151,7 @@ components:
     tau: 0.15 ms
   cyl:    {type: tank, p: 4 MPa}
   # --- leakages --------------------------------------------------------------------------
-  r_p:    {type: laminar_leak, d: 4.3 mm, gap: 2.5 um, length: 10 mm}
+  r_p:    {type: laminar_leak, d: 4.15 mm, gap: 2.5 um, length: 10 mm}
   r_n:    {type: laminar_leak, d: 4.0 mm, gap: 2.5 um, length: 8 mm}
 connections:
   - [rail.port, rail_throttle.a]
@@ -160,7 +172,8 @@ connections:
      stretch_c.flange]
   - [coil.flange_b, valve_spring.flange_b, body_c.flange_b, body_c_loss.flange_b,
      stator.flange]
-  - [piston_a.flange, piston_z.flange, plunger.flange, push_rod.flange_b, top_stop.flange_a]
+  - [piston_a.flange, piston_z.flange, plunger.flange, push_rod.flange_b, top_stop.flange_a,
+     r_az.flange]
   - [push_rod.flange_a, needle.flange, needle_spring.flange_a, guide.flange, seat_face.flange,
      seat.flange, holes.flange]
   - [top_stop.flange_b, stop_piece.flange, parts.flange_a, parts_loss.flange_a]

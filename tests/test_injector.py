@@ -4,6 +4,8 @@ lift against rail pressure, body deformation, pilot and main, sweeps.
 Each injector event takes a second or two; the runs here are the few that show each point.
 """
 
+import csv
+
 import numpy as np
 import pytest
 
@@ -97,6 +99,18 @@ def test_body_compliance_raises_the_maximum_lift_by_the_papers_share(injector):
     assert with_body.volume > stiff_body.volume  # a higher lift injects more
 
 
+@pytest.mark.parametrize("rail, paper_loss", [("140 MPa", 0.043), ("80 MPa", 0.036)])
+def test_leaving_body_deformation_out_underestimates_the_volume_as_in_the_paper(
+        injector, rail, paper_loss):
+    """Dongiovanni & Coppo: without the body springs k_B, k_Bc the model injects 4.3 % (140 MPa)
+    and 3.6 % (80 MPa) less at ET 1230 us. Same order within a factor 2 (and the same sign)."""
+    on = {"driver.ET": "1.23 ms", "rail.p": rail}
+    off = {**on, "body.k": "1e11 N/m", "body_c.k": "1e11 N/m"}
+    with_body = event(injector, t_end=5e-3, **on)[1].volume
+    stiff_body = event(injector, t_end=5e-3, **off)[1].volume
+    assert 1 - stiff_body / with_body == pytest.approx(paper_loss, rel=0.5)
+
+
 def test_pilot_main_dwell_changes_the_main_and_the_pilot_is_small(injector):
     def total(**overrides):
         return event(injector, t_end=5e-3, **overrides)[1].mass
@@ -141,3 +155,20 @@ def test_piezo_injector_matches_the_papers_figures():
     assert 0.03 < s.peak_rate < 0.08
     assert abs(s.balance_error) < 1e-3
     assert s.dynamic_leak > 0
+
+
+@pytest.mark.parametrize("inlet, fewer_holes_pass_more", [("20um", True), ("5um", False)])
+def test_nozzle_study_hole_size_at_equal_area(inlet, fewer_holes_pass_more, tmp_path, capsys):
+    """Equal total area, 3 holes against 10. Rounded inlets (r = 20 um): only wall friction
+    tells them apart, and its larger l/d penalises the small holes. Sharp inlets (r = 5 um):
+    the large holes, at the smaller r/d, cavitate (D7–D9) and the small holes pass more."""
+    out = tmp_path / "nozzle.csv"
+    assert main(["nozzle-study", str(MODEL), "--holes", "3,10", "--set", f"holes.r={inlet}",
+                 "--out", str(out), "--quiet", "--jobs", "2"]) == 0
+    with out.open() as handle:
+        rows = list(csv.DictReader(handle))
+    volume = [float(r["injected_mm3"]) for r in rows]
+    assert [float(r["holes.n"]) for r in rows] == [3, 10]
+    assert (volume[0] > volume[1]) == fewer_holes_pass_more
+    assert abs(volume[0] - volume[1]) > 0.005 * volume[1]
+    assert "holes of" in capsys.readouterr().out

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import itertools
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -105,17 +105,24 @@ def sweep(path: str | Path, grid: dict[str, Sequence[float]], jobs: int | None =
 
 
 def nozzle_study(path: str | Path, nozzle: str, counts: Sequence[int], total_area: float,
-                 jobs: int | None = None, progress: bool = True) -> list[dict[str, object]]:
+                 jobs: int | None = None, progress: bool = True,
+                 fixed: Mapping[str, object] | None = None) -> list[dict[str, object]]:
     """Hole count against hole size at equal total flow area: for each count n the holes get
     d = sqrt(4 A / (pi n)). Rows carry the injection figures, the peak mean exit velocity in
-    the holes (volume flow over n pi d^2/4) and the injection-rate trace."""
+    the holes (volume flow over n pi d^2/4), the holes' discharge coefficient at that instant
+    and the injection-rate trace. ``fixed`` overrides hold for every run."""
     points = [{f"{nozzle}.n": float(n), f"{nozzle}.d": float(np.sqrt(4 * total_area / (np.pi * n)))}
               for n in counts]
-    rows = run_points(path, points, None, jobs, progress, traces=(f"{nozzle}.mdot", f"{nozzle}.q"))
+    rows = run_points(path, points, fixed, jobs, progress,
+                      traces=(f"{nozzle}.mdot", f"{nozzle}.q", f"{nozzle}.mu"))
     for row in rows:
         if not row.get("error"):
-            row["exit_velocity_m_s"] = float(np.max(row[f"_{nozzle}.q"])) / total_area
+            peak = int(np.argmax(row[f"_{nozzle}.q"]))
+            row["exit_velocity_m_s"] = float(row[f"_{nozzle}.q"][peak]) / total_area
+            row["mu_at_peak"] = float(row[f"_{nozzle}.mu"][peak])
     return rows
+
+
 def write_rows(rows: list[dict[str, object]], path: str | Path) -> None:
     """A tidy CSV: one row per run, the parameters first."""
     import csv

@@ -88,7 +88,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_nozzle(args: argparse.Namespace) -> int:
     from ..analysis.sweep import nozzle_study, plot_traces, write_rows
-    from ..api import load_circuit
+    from ..api import load_circuit, split_overrides
     from ..core.units import to_si
 
     circuit = load_circuit(args.file)
@@ -104,13 +104,16 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
     holes = circuit.components[nozzle]
     area = to_si(args.total_area, "m^2") if args.total_area else \
         float(holes.values["n"]) * np.pi / 4 * float(holes.values["d"]) ** 2
-    rows = nozzle_study(args.file, nozzle, counts, area, jobs=args.jobs, progress=not args.quiet)
+    fixed = _parse_sets(args.set or [])
+    split_overrides(circuit, fixed)  # names and units, before any run starts
+    rows = nozzle_study(args.file, nozzle, counts, area, jobs=args.jobs, progress=not args.quiet,
+                        fixed=fixed)
     out = args.out or f"{circuit.name}_nozzle.csv"
     write_rows(rows, out)
     for row in rows:
         print(f"  {int(row[f'{nozzle}.n']):3d} holes of {row[f'{nozzle}.d'] * 1e6:6.1f} um: "
               + (row["error"] or f"{row['injected_mm3']:.1f} mm^3, peak exit velocity "
-                                 f"{row['exit_velocity_m_s']:.0f} m/s"))
+                                 f"{row['exit_velocity_m_s']:.0f} m/s, mu {row['mu_at_peak']:.3f}"))
     print(f"wrote {out}")
     if args.plot:
         plot_traces(rows, f"{nozzle}.q", f"{nozzle}.n", args.plot, scale=1e6,
@@ -229,6 +232,8 @@ def build_parser() -> argparse.ArgumentParser:
     noz.add_argument("--holes", required=True, help="hole counts, e.g. 5,7,9")
     noz.add_argument("--total-area", help="total hole area, e.g. '0.108 mm^2' (default: the "
                                           "file's nozzle)")
+    noz.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
+                     help="a fixed override for every run, e.g. --set driver.ET=2ms")
     noz.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
     noz.add_argument("--out", help="CSV file (default: <circuit>_nozzle.csv)")
     noz.add_argument("--plot", help="draw the injection-rate traces to this image")

@@ -100,3 +100,39 @@ def test_hole_friction_follows_d5_d6_and_penalises_small_holes():
     assert mu == pytest.approx(1 / math.sqrt(1 / mu_h**2 + f * 1e-3 / d), rel=1e-6)
     small, _ = run_holes(16)
     assert small["holes.mdot"][-1] < res["holes.mdot"][-1]
+
+
+def _holes_at_full_lift(p_out: float, r: str) -> dict:
+    """The needle held at xi_M long enough for mu_h to settle on the steady curve (0.9)."""
+    return run(f"""
+    {CONSTANT_FLUID}
+    components:
+      sac:    {{type: pressure_source, p: 80 MPa}}
+      holes:  {{type: nozzle_holes, n: 7, d: 0.14 mm, xi0: {XI0}, mu_d0: {MU_D0}, xi_M: {XIM},
+               mu_dM: {MU_DM}, mu_s: [[0, 0.9], [1 mm, 0.9]], tau: 20 us {r}}}
+      cyl:    {{type: pressure_source, p: {p_out}}}
+      needle: {{type: position_source, x: [[0, 0], [0.05 ms, {XIM}]]}}
+    connections:
+      - [sac.port, holes.a]
+      - [holes.b, cyl.port]
+      - [holes.flange, needle.flange]
+    """, t_end=0.4e-3, dt=1e-5, rtol=1e-8)
+
+
+def test_sharp_holes_choke_and_their_flow_no_longer_follows_the_back_pressure():
+    """With a sharp inlet (r/d = 0.05) the vena contracta of a 75 MPa jet falls below the vapour
+    pressure: the flow is set by p_u - p_v alone (the same for 5 and 1 MPa downstream), and
+    is the contracted jet's, mu_vc A sqrt(2 rho (p_u - p_v)) with mu_vc = 0.687 (D7)."""
+    sharp = [_holes_at_full_lift(p, ", r: 7 um")["holes.mdot"][-1] for p in (5e6, 1e6)]
+    assert sharp[0] == pytest.approx(sharp[1], rel=1e-6)
+    rho = 830 * math.exp((80e6 - 1e5) / 1.5e9)
+    area = 7 * math.pi / 4 * 0.14e-3**2
+    mu_vc = 1 / math.sqrt(1 / 0.61**2 - 11.4 * 0.05)
+    assert sharp[0] == pytest.approx(mu_vc * area * math.sqrt(2 * rho * (80e6 - 2e3)), rel=1e-4)
+    # a well rounded inlet (r/d = 0.2: no contraction) leaves the coefficient of D13 alone,
+    # and then the flow does follow the back pressure
+    rounded = _holes_at_full_lift(5e6, ", r: 28 um")
+    plain = _holes_at_full_lift(5e6, "")
+    assert rounded["holes.mdot"][-1] == pytest.approx(plain["holes.mdot"][-1], rel=1e-9)
+    assert rounded["holes.mdot"][-1] == pytest.approx(
+        0.9 * area * math.sqrt(2 * rho * 75e6), rel=1e-3)
