@@ -58,9 +58,9 @@ def events() -> tuple[list[str], dict]:
     lines.append(row("mass balance, one event (ET 1 ms, 140 MPa)", "conservation",
                      abs(s.balance_error) * 100, None, "% of injected", "must be < 0.1 %"))
     coil = base["coil.L"]
-    lines.append(row("solenoid inductance, valve open (closed magnetic gap)",
-                     "Table 3 (134 uH closed, model)", coil.max() * 1e6, 134.0, "uH",
-                     "geometry chosen to give this order"))
+    lines.append(row("solenoid inductance, control valve closed (at rest)",
+                     "Table 3 (model; 137 uH measured at 5 kHz)", coil[0] * 1e6, 134.0, "uH",
+                     f"air gaps chosen for it; {coil.max() * 1e6:.0f} uH with the armature attracted"))
     lifts = {}
     for p in (80, 160):
         r = injnet.simulate(c, t_end=5e-3, overrides={"rail.p": f"{p} MPa", "driver.ET": "2.2 ms"})

@@ -22,11 +22,14 @@
 #   control piston 4.15 mm over a 2.0 mm inner face (S*_P under the A-side volume), needle
 #   guide 4.0 mm, seat line 2.5 mm at 30 deg: the piston is larger than the guide so that
 #   the injector closes when the control volume refills. The piston and the control volume
-#   set the opening: the needle leaves its seat when the control volume has fallen to ~77 MPa
-#   (140 MPa rail; Z and A settle it at ~69 MPa with the valve open), then rises at ~0.7 m/s.
+#   set the opening: at 140 MPa the needle's seat load vanishes at 77 MPa in the control
+#   volume, which Z and A drain towards ~70 MPa with the valve open, so the needle leaves
+#   its seat ~320 us after the valve opens (the slow end of the fall) and rises at ~0.9 m/s
+#   (0.6 m/s at 80 MPa).
 #   They were chosen together so that the pilot stays at a few mm3 (ET 300 us) while the
 #   needle nearly reaches its stop by ET 1230 us, where the paper's body-deformation figures
-#   are taken; a 4.3 mm piston over 8 mm3 opens too slowly for that (see docs/validation.md)
+#   are taken (a 4.3 mm piston over 8 mm3 opened too slowly: the needle stayed ballistic and
+#   leaving the body compliance out gave +0.6 % / +7 % instead of the paper's -4.3 / -3.6 %)
 #   masses: piston 4 g, needle 3 g, armature 2.5 g, pin with ball 1.5 g; needle spring
 #   50 N + 30 kN/m; valve spring 35 N + 20 kN/m; stroke of the pin 80 um; a light armature
 #   spring (5 N, 5 kN/m) keeps the armature on the pin's collar, and fuel drag (5 N s/m)
@@ -34,9 +37,11 @@
 #   control valve ball 0.9 mm on a 120 deg seat (theta 60 deg) with a 0.5 mm bore: 0.16 mm2
 #   seated (22 N at 140 MPa, 25 N at 160, held by the 35 N spring); its curtain at full lift
 #   (1.05e-7 m2) exceeds the A hole (6.2e-8 m2), so A controls the outflow, as the paper says
-#   solenoid geometry: as models/solenoid_actuator.yaml (114 uH at rest, 172 uH closed after
-#   the 80 um stroke; the paper: 134 uH closed)
-#   driver: 20 A peak for 0.25 ms, 13 A hold, 48 V, -48 V quench; start at 0.2 ms
+#   solenoid geometry: as models/solenoid_actuator.yaml but with 185 um air gaps at rest, so
+#   that the inductance with the control valve closed is 133 uH (Table 3: 134 uH computed,
+#   137 uH measured at 5 kHz on the injector at rest); 253 uH with the armature attracted
+#   driver: 17 A peak for 0.25 ms, 11 A hold (the smaller gaps pull harder per ampere; these
+#   keep the valve's opening at ~56 us after the command), 48 V, -48 V quench; start at 0.2 ms
 #   deformation: the stop chain piston -> contact -> rod (moving parts and nozzle lumped in an
 #   equivalent D41 rod, 60 mm x 1.45 mm2 = 5.1e6 N/m; a real push rod alone is ~5x stiffer)
 #   -> holder -> body spring k_B (4.3e7 N/m, with the body's pressure load on 15.1 mm2) is set
@@ -76,9 +81,9 @@ components:
   # --- solenoid, armature and pin (2 DOF) ---------------------------------------------------
   driver:
     type: peak_and_hold
-    i_peak: 20 A
+    i_peak: 17 A
     t_peak: 0.25 ms
-    i_hold: 13 A
+    i_hold: 11 A
     ET: 1 ms
     t_start: 0.2 ms
     V_supply: 48 V
@@ -91,8 +96,8 @@ components:
     R: 0.3 ohm
     A1: 30 mm^2
     A2: 40 mm^2
-    g10: 220 um
-    g20: 220 um
+    g10: 185 um
+    g20: 185 um
     d3_e: 5.1 mm
     d3_i: 5.0 mm
     t3: 0.65 mm

@@ -52,6 +52,15 @@ def test_mass_balance_over_an_event(main_event):
     assert nozzle == pytest.approx(s.mass)
 
 
+def test_a_looser_tolerance_gives_the_same_event(injector, main_event):
+    """rtol 1e-5 instead of the file's 1e-7 (segments that fail are retried tighter): the
+    injected volume agrees within 1 % and mass still balances."""
+    loose = injnet.simulate(injector, rtol=1e-5)
+    s = summarize(injector, loose)
+    assert s.volume == pytest.approx(main_event[1].volume, rel=0.01)
+    assert abs(s.balance_error) < 1e-3
+
+
 def test_runs_are_deterministic(injector, main_event):
     injnet.api._SIMULATORS.clear()  # compile again from scratch
     again, _ = event(injector)

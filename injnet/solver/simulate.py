@@ -6,8 +6,9 @@ of its Jacobian row at the start: an injector mixes pressures of 1e8 Pa, masses 
 and lifts of 1e-5 m, and unscaled Newton matrices of such a system are too ill-conditioned
 to solve. One rtol then serves every variable (absolute tolerance rtol in scaled units).
 Time tables and drive commands have corners; the integration restarts at each one (a
-breakpoint) instead of stepping across the kink. A segment that fails is tried once more at a
-tenth of the tolerance (``stats["retries"]`` counts them) before the failure is reported.
+breakpoint) instead of stepping across the kink. A segment that fails is tried again at a
+tenth, then a hundredth of the tolerance (``stats["retries"]`` counts the segments that
+needed it) before the failure is reported.
 """
 
 from __future__ import annotations
@@ -127,13 +128,18 @@ class Simulator:
             try:
                 out = _quiet(F, said, x0=x, z0=z, p=p)
             except RuntimeError as err:
-                # one retry of the segment at a tenth of the tolerance: the corrector of a
-                # stiff, non-smooth system (contacts, valves closing) often passes then
-                retry = self._integrator(t0, seg, rtol / 10, max_step)
-                try:
-                    out = _quiet(retry, io.StringIO(), x0=x, z0=z, p=p)
-                    F, retries = retry, retries + 1
-                except RuntimeError:
+                # retries of the segment at a tenth, then a hundredth of the tolerance: the
+                # corrector of a stiff, non-smooth system (contacts, valves closing) often
+                # passes then
+                for tighter in (rtol / 10, rtol / 100):
+                    retry = self._integrator(t0, seg, tighter, max_step)
+                    try:
+                        out = _quiet(retry, io.StringIO(), x0=x, z0=z, p=p)
+                        F, retries = retry, retries + 1
+                        break
+                    except RuntimeError:
+                        continue
+                else:
                     raise self._failure(F, err, said.getvalue(), t0, seg, x, z, p, rtol,
                                         max_step) from None
             stats = F.stats()
