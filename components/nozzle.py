@@ -106,8 +106,8 @@ class NozzleHoles(FlowPath):
         mu = s.mu_h
         if s.l is not None:
             # wall friction of the hole in series with the lift-dependent losses (D5–D6):
-            # 1/mu^2 = 1/mu_h^2 + f l/d, f from the Reynolds number of the mu_h jet; this is
-            # what makes many small holes pass less than few large ones of the same area
+            # 1/mu^2 = 1/mu_h^2 + f l/d, f from the Reynolds number of the mu_h jet: at equal
+            # total area the small holes, with the larger l/d, lose more
             reynolds = ca.fabs(mu) * ca.sqrt(2 / rho) * root * s.d / nu
             f = ca.fmax(64 / (reynolds + 1e-9), 0.316 * (reynolds + 1e-9) ** -0.25)
             mu = 1 / ca.sqrt(1 / (mu**2 + 1e-12) + f * s.l / s.d)
