@@ -159,28 +159,39 @@ def plot_traces(rows: list[dict[str, object]], trace: str, label_key: str, path:
     plt.close(fig)
 
 
+# SI unit of a swept parameter -> (factor, unit) an injection engineer reads on a map
+_DISPLAY = {"s": (1e6, "us"), "Pa": (1e-6, "MPa"), "m": (1e6, "um"), "m^2": (1e6, "mm^2"),
+            "m^3": (1e9, "mm^3"), "K": (1.0, "K")}
+_QUANTITY_LABELS = {"injected_mm3": "injected volume [mm^3]", "injected_mg": "injected mass [mg]"}
+
+
 def plot_map(rows: list[dict[str, object]], grid: dict[str, Sequence[float]], path: str | Path,
-             quantity: str = "injected_mm3") -> None:
+             quantity: str = "injected_mm3", circuit: Circuit | None = None) -> None:
     """The injection map: ``quantity`` against the last parameter, a curve per value of the
-    first one (e.g. injected volume against ET, one curve per rail pressure)."""
+    first one (e.g. injected volume against ET, one curve per rail pressure). With the
+    ``circuit``, parameters are shown in engineering units (us, MPa, um, ...)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    def display(key: str) -> tuple[float, str]:
+        unit = parameter_declaration(circuit, key).unit if circuit is not None else "SI"
+        return _DISPLAY.get(unit, (1.0, unit))
+
     keys = list(grid)
     x_key, curve_key = keys[-1], keys[0]
+    (x_scale, x_unit), (c_scale, c_unit) = display(x_key), display(curve_key)
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for value in grid[curve_key] if len(keys) > 1 else [None]:
         chosen = [r for r in rows if (value is None or r[curve_key] == value)
                   and not r.get("error") and r.get(quantity) is not None]
         xs = [float(r[x_key]) for r in chosen]
         ys = [float(r[quantity]) for r in chosen]
-        label = None if value is None else f"{curve_key} = {value:g}"
-        ax.plot(np.array(xs) * (1e6 if x_key.endswith(("ET", "t_start", "dwell")) else 1), ys,
-                "o-", label=label)
-    ax.set_xlabel(f"{x_key} [{'us' if x_key.endswith(('ET', 't_start', 'dwell')) else 'SI'}]")
-    ax.set_ylabel(quantity)
+        label = None if value is None else f"{curve_key} = {value * c_scale:g} {c_unit}"
+        ax.plot(np.array(xs) * x_scale, ys, "o-", label=label)
+    ax.set_xlabel(f"{x_key} [{x_unit}]")
+    ax.set_ylabel(_QUANTITY_LABELS.get(quantity, quantity))
     ax.grid(True, alpha=0.3)
     if len(keys) > 1:
         ax.legend(fontsize=8)

@@ -81,7 +81,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     failed = [r for r in rows if r.get("error")]
     print(f"{len(rows)} runs, {len(failed)} failed; wrote {out}")
     if args.plot and "injector" in circuit.report:
-        plot_map(rows, grid, args.plot)
+        plot_map(rows, grid, args.plot, circuit=circuit)
         print(f"wrote {args.plot}")
     return 0
 
