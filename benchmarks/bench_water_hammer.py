@@ -24,7 +24,7 @@ def rho(p: float) -> float:
     return RHO0 * math.exp((p - 1e5) / E_L)
 
 
-def circuit(n: int) -> tuple[injnet.Circuit, float]:
+def circuit(n: int) -> injnet.Circuit:
     hole = math.pi / 4 * 1e-3**2
     mdot0 = 0.7 * hole * math.sqrt(2 * rho(P_RES) * (P_RES - 1e5))
     text = f"""
@@ -40,7 +40,7 @@ connections:
   - [line.b, valve.a]
   - [valve.b, tank.port]
 """
-    return parse_circuit(text, "water_hammer"), mdot0 / (rho(P_RES) * math.pi / 4 * D**2)
+    return parse_circuit(text, "water_hammer")
 
 
 def period_of(t: np.ndarray, p: np.ndarray, amplitude: float) -> float:
@@ -63,9 +63,8 @@ def main() -> None:
     print("over two periods against the frictionless square wave, in units of rho c v0")
     print(f"{'N':>5} {'rise %':>8} {'period %':>9} {'trace %':>8} {'compile s':>10} {'run s':>7}")
     for n in (10, 25, 50, 100):
-        circ, _ = circuit(n)
         start = time.perf_counter()
-        model = injnet.compile_circuit(circ)
+        model = injnet.compile_circuit(circuit(n))
         compiled = time.perf_counter() - start
         start = time.perf_counter()
         res = injnet.simulate(model, t_end=0.03, dt=5e-6)

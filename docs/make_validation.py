@@ -101,8 +101,9 @@ def events() -> tuple[list[str], dict]:
 def maps() -> list[str]:
     grid = {"rail.p": [80e6, 100e6, 120e6, 140e6], "driver.ET": [300e-6, 500e-6, 800e-6, 1000e-6,
                                                                 1300e-6]}
+    circuit = injnet.load_circuit(SOLENOID)
     rows = sweep(SOLENOID, grid, progress=False)
-    plot_map(rows, grid, FIGURES / "injection_map.png", circuit=injnet.load_circuit(SOLENOID))
+    plot_map(rows, grid, FIGURES / "injection_map.png", circuit=circuit)
     volume = {(r["rail.p"], r["driver.ET"]): r["injected_mm3"] for r in rows}
     lines = [row("pilot volume, ET 300 us, 140 MPa", "issue: a few mm^3", volume[(140e6, 300e-6)],
                  None, "mm^3"),
@@ -111,7 +112,7 @@ def maps() -> list[str]:
     dwell = {"driver.dwell": [round(0.2e-3 + 0.1e-3 * k, 6) for k in range(9)]}
     fixed = {"driver.ET_pilot": "0.3 ms", "driver.ET": "0.8 ms"}
     rows = sweep(SOLENOID, dwell, progress=False, fixed=fixed)
-    plot_map(rows, dwell, FIGURES / "dwell.png", circuit=injnet.load_circuit(SOLENOID))
+    plot_map(rows, dwell, FIGURES / "dwell.png", circuit=circuit)
     totals = [r["injected_mm3"] for r in rows]
     lines.append(row("pilot + main volume, spread over dwell 0.2–1.0 ms", "pressure waves",
                      max(totals) - min(totals), None, "mm^3", "pilot 0.3 ms + main 0.8 ms"))

@@ -25,6 +25,16 @@ def _parse_sets(items: Sequence[str]) -> dict[str, str]:
     return out
 
 
+def _fixed_overrides(circuit, items: Sequence[str] | None) -> dict[str, str]:
+    """The --set overrides of a command that runs many points, checked (names and units)
+    before any run starts."""
+    from ..api import split_overrides
+
+    fixed = _parse_sets(items or [])
+    split_overrides(circuit, fixed)
+    return fixed
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..api import load_circuit, simulate
     from ..core.units import to_si
@@ -71,10 +81,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         grid[key.strip()] = parse_values(circuit, key.strip(), text)
     if not grid:
         raise InjnetError("give at least one --param")
-    fixed = _parse_sets(args.set or [])
-    from ..api import split_overrides
-
-    split_overrides(circuit, fixed)  # names and units, before any run starts
+    fixed = _fixed_overrides(circuit, args.set)
     rows = sweep(args.file, grid, jobs=args.jobs, progress=not args.quiet, fixed=fixed)
     out = args.out or f"{circuit.name}_sweep.csv"
     write_rows(rows, out)
@@ -88,7 +95,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_nozzle(args: argparse.Namespace) -> int:
     from ..analysis.sweep import nozzle_study, plot_traces, write_rows
-    from ..api import load_circuit, split_overrides
+    from ..api import load_circuit
     from ..core.units import to_si
 
     circuit = load_circuit(args.file)
@@ -104,8 +111,7 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
     holes = circuit.components[nozzle]
     area = to_si(args.total_area, "m^2") if args.total_area else \
         float(holes.values["n"]) * np.pi / 4 * float(holes.values["d"]) ** 2
-    fixed = _parse_sets(args.set or [])
-    split_overrides(circuit, fixed)  # names and units, before any run starts
+    fixed = _fixed_overrides(circuit, args.set)
     rows = nozzle_study(args.file, nozzle, counts, area, jobs=args.jobs, progress=not args.quiet,
                         fixed=fixed)
     out = args.out or f"{circuit.name}_nozzle.csv"
@@ -196,6 +202,17 @@ def _print_parameters(parameters: dict) -> None:
         print(f"  {name:14s} [{par.unit}] {par.description} ({'; '.join(extra)})")
 
 
+def _add_run_options(parser: argparse.ArgumentParser, csv_suffix: str, figure: str,
+                     set_example: str) -> None:
+    """Options of the commands that run many points in parallel (sweep, nozzle-study)."""
+    parser.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
+                        help=f"a fixed override for every run, e.g. --set {set_example}")
+    parser.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
+    parser.add_argument("--out", help=f"CSV file (default: <circuit>_{csv_suffix}.csv)")
+    parser.add_argument("--plot", help=f"draw {figure} to this image")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="injnet", description="Acausal modelling of fuel-injection systems.")
@@ -218,12 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--param", action="append", metavar="COMP.PARAM=VALUES",
                      help="values: 80,100,140MPa or start:stop:step with a unit, e.g. "
                           "driver.ET=200:1500:100us (repeatable; the grid is their product)")
-    swp.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
-                     help="a fixed override for every run, e.g. --set driver.ET_pilot=0.3ms")
-    swp.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
-    swp.add_argument("--out", help="CSV file (default: <circuit>_sweep.csv)")
-    swp.add_argument("--plot", help="draw the injection map to this image")
-    swp.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_run_options(swp, "sweep", "the injection map", "driver.ET_pilot=0.3ms")
     swp.set_defaults(run=_cmd_sweep)
     noz = sub.add_parser("nozzle-study", help="hole count against size at equal flow area",
                          description="Run an injector with n holes of d = sqrt(4 A/(pi n)) for "
@@ -232,12 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
     noz.add_argument("--holes", required=True, help="hole counts, e.g. 5,7,9")
     noz.add_argument("--total-area", help="total hole area, e.g. '0.108 mm^2' (default: the "
                                           "file's nozzle)")
-    noz.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
-                     help="a fixed override for every run, e.g. --set driver.ET=2ms")
-    noz.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
-    noz.add_argument("--out", help="CSV file (default: <circuit>_nozzle.csv)")
-    noz.add_argument("--plot", help="draw the injection-rate traces to this image")
-    noz.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_run_options(noz, "nozzle", "the injection-rate traces", "driver.ET=2ms")
     noz.set_defaults(run=_cmd_nozzle)
     chk = sub.add_parser("check", help="compile a circuit and report its equations",
                          description="Compile a circuit and report its DAE and any problem.")
