@@ -15,9 +15,11 @@ from injnet.core.errors import CircuitError
 from .electrical import _TwoPin
 
 
-def _ramp(t: ca.SX, start: ca.SX, duration: ca.SX) -> ca.SX:
-    """0 before ``start``, 1 after ``start + duration``, linear between."""
-    return ca.fmin(ca.fmax((t - start) / duration, 0), 1)
+def _ramp(s, start: ca.SX, duration: ca.SX) -> ca.SX:
+    """0 before ``start``, 1 after ``start + duration``, linear between (one piece per
+    integration segment: the corners are breakpoints)."""
+    end = s.after(start + duration)
+    return s.after(start) * (1 - end) * (s.time - start) / duration + end
 
 
 class VoltagePulse(_TwoPin):
@@ -39,11 +41,8 @@ class VoltagePulse(_TwoPin):
     t_fall = Parameter("s", "fall time", min=0, exclusive_min=True)
 
     def equations(self, s):
-        t_top = s.t_start + s.t_rise
-        t_down = t_top + s.t_hold
-        for instant in (s.t_start, t_top, t_down, t_down + s.t_fall):
-            s.breakpoint(instant)
-        shape = _ramp(s.time, s.t_start, s.t_rise) - _ramp(s.time, t_down, s.t_fall)
+        t_down = s.t_start + s.t_rise + s.t_hold
+        shape = _ramp(s, s.t_start, s.t_rise) - _ramp(s, t_down, s.t_fall)
         self.pins(s)
         s.residual(s.p.V - s.n.V - (s.V_base + (s.V_max - s.V_base) * shape))
 
@@ -88,12 +87,10 @@ class PeakAndHold(_TwoPin):
             raise CircuitError("a pilot needs both ET_pilot and dwell")
 
     def pulse(self, s, start: ca.SX, length: ca.SX) -> ca.SX:
-        """i_ref of one pulse, declaring its corners as breakpoints."""
+        """i_ref of one pulse (its corners are breakpoints)."""
         t_hold, t_end = start + ca.fmin(s.t_peak, length), start + length
-        for instant in (start, t_hold, t_end):
-            s.breakpoint(instant)
-        active = ca.if_else(s.time >= start, 1, 0) * ca.if_else(s.time < t_end, 1, 0)
-        return active * ca.if_else(s.time < t_hold, s.i_peak, s.i_hold)
+        active = s.after(start) * (1 - s.after(t_end))
+        return active * (s.i_peak + (s.i_hold - s.i_peak) * s.after(t_hold))
 
     def equations(self, s):
         if s.ET_pilot is not None:

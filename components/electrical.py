@@ -7,7 +7,7 @@ share ``_TwoPin``: u = V_p - V_n, and the current i flows from p through the ele
 from __future__ import annotations
 
 from injnet.core.component import Component
-from injnet.core.declarations import Parameter, State, Variable
+from injnet.core.declarations import Parameter, State, Unknown, Variable
 from injnet.core.ports import Pin
 
 
@@ -25,10 +25,13 @@ class Ground(Component):
 
 
 class _TwoPin(Component):
+    """Partial base: u = V_p - V_n, and the current i from p through the element to n (an
+    unknown fixed by the circuit unless the element defines it)."""
+
     p = Pin("positive pin (current enters here)")
     n = Pin("negative pin")
     u = Variable("V", "voltage V_p - V_n", nominal=10.0)
-    i = Variable("A", "current from p through the element to n", nominal=1.0)
+    i = Unknown("A", "current from p through the element to n", nominal=1.0)
 
     def pins(self, s) -> None:
         s.u = s.p.V - s.n.V

@@ -10,7 +10,7 @@ import math
 import casadi as ca
 
 from injnet.core.component import Component
-from injnet.core.declarations import Parameter, State, Variable
+from injnet.core.declarations import Parameter, State, Unknown, Variable
 from injnet.core.errors import CircuitError
 from injnet.core.ports import Flange, HydraulicPort
 
@@ -203,7 +203,7 @@ class CavitatingOrifice(FlowPath):
     K_I = Parameter("1", "inlet loss coefficient (default: Munson's value for r/d)", min=0,
                     optional=True)
     mu = Variable("1", "discharge coefficient in use (D5 or D9)")
-    mu_d5 = Variable("1", "non-cavitating discharge coefficient (D5)", start=0.7)
+    mu_d5 = Unknown("1", "non-cavitating discharge coefficient (D5)", start=0.7)
     mu_vc = Variable("1", "vena contracta area ratio (D7)")
     p_vc = Variable("Pa", "vena contracta pressure (D8)", nominal=1e7)
     cavitating = Variable("1", "1 when the hole is choked (D9), else 0")

@@ -15,7 +15,7 @@ import math
 import casadi as ca
 
 from injnet.core.component import Component
-from injnet.core.declarations import Parameter, State, Variable
+from injnet.core.declarations import Parameter, State, Unknown, Variable
 from injnet.core.ports import MagneticPort, Pin
 
 from .electrical import _TwoPin
@@ -52,7 +52,7 @@ class _FluxTube(Component):
                       exclusive_min=True, optional=True)
     l_sat = Parameter("m", "iron path length acting once saturated (default: the ~20 mm loop "
                       "of an injector solenoid)", default=20e-3, min=0)
-    Phi = Variable("Wb", "flux through the tube", nominal=1e-4)
+    Phi = Unknown("Wb", "flux through the tube", nominal=1e-4)
     R_m = Variable("A/Wb", "gap reluctance", nominal=1e6)
 
     def tube(self, s, reluctance: ca.SX, area: ca.SX) -> None:
@@ -155,6 +155,7 @@ class Coil(_TwoPin):
     R = Parameter("ohm", "winding resistance", min=0)
     Phi = State("Wb", "flux through the coil", nominal=1e-4)
     MMF = Variable("A", "magnetomotive force N i", nominal=100.0)
+    i = Unknown("A", "coil current (fixed by the magnetic circuit)", nominal=10.0)
 
     def equations(self, s):
         self.pins(s)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from injnet.core.declarations import Parameter, State, Variable
+from injnet.core.declarations import Parameter, State, Unknown, Variable
 from injnet.core.ports import Pin
 
 from .mechanical import _Compliant
@@ -44,7 +44,7 @@ class PiezoStack(_Compliant):
     u = State("V", "voltage V_p - V_n", nominal=100.0, start="u0")
     x = Variable("m", "elongation x_b - x_a", nominal=1e-5)
     q = Variable("C", "charge drawn, C u + phi x", nominal=1e-5)
-    i = Variable("A", "current from p through the stack to n", nominal=1.0)
+    i = Unknown("A", "current from p through the stack to n", nominal=1.0)
 
     def check(self):
         self.exactly_one_of(("C",), ("eps",))

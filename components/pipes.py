@@ -7,7 +7,7 @@ import math
 import casadi as ca
 
 from injnet.core.component import Component
-from injnet.core.declarations import Parameter
+from injnet.core.declarations import Parameter, State, Unknown, Variable
 from injnet.core.errors import CircuitError
 from injnet.core.ports import HydraulicPort
 
@@ -43,8 +43,9 @@ class Pipe(Component):
     (optional), E_wall [Pa] Young's modulus (steel), poisson [1] Poisson ratio (steel),
     p0 [Pa] initial pressure, mdot0 [kg/s] initial mass flow a -> b in every segment.
     Ports: a, b (hydraulic).
-    Variables: p[k] [Pa] pressure at point k = 0..N (0 at a), u[j] [m/s] mean velocity and
-    mdot[j] [kg/s] mass flow of segment j = 0..N-1 (a -> b), m[k] [kg] mass of inner cells.
+    Unknowns: p[k] [Pa] pressure at point k = 0..N (0 at a, N at b).
+    States: m[k] [kg] mass of inner cell k = 1..N-1, mdot[j] [kg/s] mass flow of segment
+    j = 0..N-1 (a -> b). Variables: u[j] [m/s] mean velocity of segment j.
     """
 
     type_name = "pipe"
@@ -61,6 +62,12 @@ class Pipe(Component):
                         max=0.5)
     p0 = Parameter("Pa", "initial pressure", default=1e5, min=0)
     mdot0 = Parameter("kg/s", "initial mass flow a -> b", default=0.0)
+    p = Unknown("Pa", "pressure at point k (0 at a, N at b)", nominal=1e7, start="p0",
+                indices="0..N")
+    m = State("kg", "fluid mass of inner cell k", nominal=0.0, indices="1..N-1")
+    mdot = State("kg/s", "mass flow a -> b of segment j", nominal=1e-2, start="mdot0",
+                 indices="0..N-1")
+    u = Variable("m/s", "mean velocity of segment j", indices="0..N-1")
 
     def check(self):
         if int(self.values["N"]) != self.values["N"]:
@@ -78,30 +85,17 @@ class Pipe(Component):
         def volume(length, p):
             return area * length * (1 + compliance * (p - s.p0))
 
-        fluid = s.fluid
-        p, masses = [s.a.p], []
+        fluid, p, mdot = s.fluid, s.p, s.mdot
+        p[0], p[n] = s.a.p, s.b.p
         for k in range(1, n):
-            p_k = s.add_variable(f"p[{k}]", "Pa", nominal=1e7, start=s.p0)
-            m_k = s.add_state(f"m[{k}]", "kg", nominal=0.0,
-                              start=fluid.rho_storage(s.p0) * volume(dx, s.p0))
+            s.initial(s.m[k], fluid.rho_storage(s.p0) * volume(dx, s.p0))
             # the cell's state equation, written as a pressure (as for node storage)
-            s.residual(fluid.storage_residual(m_k, volume(dx, p_k), p_k))
-            p.append(p_k)
-            masses.append(m_k)
-        p.append(s.b.p)
-        s.let(s.add_variable("p[0]", "Pa", 1e7), s.a.p)
-        s.let(s.add_variable(f"p[{n}]", "Pa", 1e7), s.b.p)
-
-        flows = []
+            s.residual(fluid.storage_residual(s.m[k], volume(dx, p[k]), p[k]))
+            s.der.m[k] = mdot[k - 1] - mdot[k]
         for j in range(n):
-            mdot = s.add_state(f"mdot[{j}]", "kg/s", nominal=1e-2, start=s.mdot0)
             p_mean = (p[j] + p[j + 1]) / 2
             rho, nu = fluid.rho(p_mean), fluid.nu(p_mean)
-            s.set_derivative(mdot, area * (p[j] - p[j + 1]) / dx
-                             - wall_friction(mdot, rho, nu, s.d, area))
-            s.let(s.add_variable(f"u[{j}]", "m/s"), mdot / (rho * area))
-            flows.append(mdot)
-        for k, m_k in enumerate(masses, start=1):
-            s.set_derivative(m_k, flows[k - 1] - flows[k])
-        s.store(s.a, volume=volume(dx / 2, s.a.p), p0=s.p0, mdot=flows[0])
-        s.store(s.b, volume=volume(dx / 2, s.b.p), p0=s.p0, mdot=-flows[-1])
+            s.der.mdot[j] = area * (p[j] - p[j + 1]) / dx - wall_friction(mdot[j], rho, nu, s.d, area)
+            s.u[j] = mdot[j] / (rho * area)
+        s.store(s.a, volume=volume(dx / 2, s.a.p), p0=s.p0, mdot=mdot[0])
+        s.store(s.b, volume=volume(dx / 2, s.b.p), p0=s.p0, mdot=-mdot[n - 1])

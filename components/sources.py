@@ -6,8 +6,6 @@ that delivers flow or force to its node has a negative through variable.
 
 from __future__ import annotations
 
-import casadi as ca
-
 from injnet.core.component import Component
 from injnet.core.declarations import Parameter
 from injnet.core.ports import Flange, HydraulicPort
@@ -79,13 +77,14 @@ class Fixed(Component):
 
     def equations(self, s):
         s.flange.x = s.x0
-        s.flange.v = 0
 
 
 class PositionSource(Component):
     """Imposed motion: the node follows x(t), constant or a time table (a cam, a test rig).
 
-    v = dx/dt (piecewise constant for a table). Delivers whatever force the motion needs.
+    The node's velocity is dx/dt (for a table, the slope of the piece being integrated).
+    Delivers whatever force the motion needs: on a node with a mass, m a = sum of forces
+    then gives it (the compiler reduces the index, see ``injnet.compiler.index``).
 
     Parameters: x [m] position (constant or time table). Ports: flange (mechanical).
     """
@@ -96,4 +95,3 @@ class PositionSource(Component):
 
     def equations(self, s):
         s.flange.x = s.x
-        s.flange.v = ca.jacobian(s.x, s.time)

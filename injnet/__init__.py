@@ -3,17 +3,21 @@
     >>> import injnet
     >>> results = injnet.simulate("models/control_volume.yaml")
     >>> results["cv.p"]            # control-volume pressure [Pa] on the output grid
+    >>> compiled = injnet.compile("models/control_volume.yaml")   # compile once ...
+    >>> compiled.simulate(parameters={"rail.p": "100 MPa"})       # ... run many times
 """
 
 from . import components  # noqa: E402,F401,I001  (registers the component library)
-from .api import compile_circuit, load_circuit, simulate
+from .api import compile, load_circuit, simulate  # noqa: A004
+from .compiler.dae import Model, compile_circuit
 from .core.circuit import Circuit
 from .core.errors import CircuitError, InjnetError, SolverError, StructureError
+from .solver.compiled import CompiledCircuit
 from .solver.results import Results
 from .solver.simulate import Simulator
 
 __all__ = [
-    "Circuit", "CircuitError", "InjnetError", "Results", "Simulator", "SolverError",
-    "StructureError", "compile_circuit", "load_circuit", "simulate",
+    "Circuit", "CircuitError", "CompiledCircuit", "InjnetError", "Model", "Results", "Simulator",
+    "SolverError", "StructureError", "compile", "compile_circuit", "load_circuit", "simulate",
 ]
 __version__ = "0.1.0"

@@ -1,4 +1,9 @@
-"""The Python API: load, compile, simulate, with parameter overrides that need no file edit."""
+"""The Python API: load, compile, simulate, with parameter overrides that need no file edit.
+
+``compile(circuit)`` gives a ``CompiledCircuit``, reused explicitly for many runs.
+``simulate(...)`` is the convenience on top: it compiles once per structure (a small cache of
+compiled circuits) and passes the numbers of each call to the same integrators.
+"""
 
 from __future__ import annotations
 
@@ -6,43 +11,40 @@ from collections import OrderedDict
 from collections.abc import Mapping
 from pathlib import Path
 
-from .compiler.dae import Model, compile_circuit
 from .core.circuit import Circuit
-from .core.declarations import Parameter, Ref, Table
-from .core.errors import CircuitError, InjnetError, suggest
+from .core.declarations import Parameter
+from .core.errors import CircuitError, InjnetError
 from .io.yaml_loader import load_circuit
+from .solver.compiled import CompiledCircuit
 from .solver.results import Results
 from .solver.simulate import Simulator
 
-__all__ = ["compile_circuit", "load_circuit", "parameter_declaration", "simulate",
-           "simulator_for", "split_overrides"]
+__all__ = ["compile", "load_circuit", "parameter_declaration", "simulate", "split_overrides"]
+
+_CACHE_SIZE = 8
+_COMPILED: OrderedDict[tuple, CompiledCircuit] = OrderedDict()
+
+
+def compile(circuit: Circuit | str | Path) -> CompiledCircuit:  # noqa: A001  (the verb users expect)
+    """Compile a circuit (or a circuit file) once; ``.simulate(...)`` runs it for any values of
+    its late-bound parameters."""
+    if isinstance(circuit, (str, Path)):
+        circuit = load_circuit(circuit)
+    return CompiledCircuit(circuit)
 
 
 def parameter_declaration(circuit: Circuit, key: str, flag: str = "--set") -> Parameter:
-    """The declaration of "comp.param" (or "fluid.param"); a clear error naming the nearest
-    names when there is none."""
-    comp_name, _, param = key.partition(".")
-    if comp_name == "fluid":
-        declared = circuit.fluid.parameters
-        owner = f"fluid '{circuit.fluid.model_name}'"
-    elif comp_name in circuit.components:
-        declared = circuit.components[comp_name].parameters
-        owner = f"component '{comp_name}' ({circuit.components[comp_name].type_name})"
-    else:
-        raise CircuitError(f"{flag} {key}: no component '{comp_name}'"
-                           f"{suggest(comp_name, [*circuit.components, 'fluid'])}")
-    if param not in declared:
-        raise CircuitError(f"{flag} {key}: {owner} has no parameter '{param}'"
-                           f"{suggest(param, declared)}")
-    return declared[param]
+    """The declaration of a parameter key ("comp.param", "noz.d_hole", "fluid.temperature");
+    a clear error naming the nearest keys when there is none."""
+    return circuit.declaration(key, flag)
 
 
 def split_overrides(circuit: Circuit, overrides: Mapping[str, object],
                     flag: str = "--set") -> dict[str, object]:
-    """Validate {"comp.param": value} against the declarations; return SI values by name."""
+    """Validate {"comp.param": value} against the declarations; return SI values by key."""
     converted: dict[str, object] = {}
     for key, raw in overrides.items():
-        declaration = parameter_declaration(circuit, key, flag)
+        declaration = circuit.declaration(key, flag)
         try:
             converted[key] = declaration.convert(raw)
         except InjnetError as err:
@@ -50,86 +52,35 @@ def split_overrides(circuit: Circuit, overrides: Mapping[str, object],
     return converted
 
 
-_CACHE_SIZE = 16
-_SIMULATORS: OrderedDict[tuple, Simulator] = OrderedDict()
+def _compiled_for(circuit: Circuit) -> CompiledCircuit:
+    key = circuit.structure()
+    if key in _COMPILED:
+        _COMPILED.move_to_end(key)
+        return _COMPILED[key]
+    compiled = CompiledCircuit(circuit)
+    _COMPILED[key] = compiled
+    if len(_COMPILED) > _CACHE_SIZE:
+        _COMPILED.popitem(last=False)
+    return compiled
 
 
-def _structure(circuit: Circuit) -> tuple:
-    """What a compiled DAE depends on beyond the numbers bound late: types, which parameters are
-    given, time tables (compiled in as constants), connections, fluid model."""
-    parts = []
-    for name, comp in circuit.components.items():
-        given = []
-        for key, value in sorted(comp.values.items()):
-            if isinstance(value, Table):
-                given.append((key, (tuple(value.times), tuple(value.values))))
-            elif isinstance(value, Ref):
-                given.append((key, value.target))
-            else:
-                given.append((key, value if comp.parameters[key].structural else None))
-        parts.append((name, comp.type_name, tuple(given)))
-    return (circuit.name, circuit.fluid.model_name, tuple(parts), tuple(circuit.connections))
+def simulate(circuit: Circuit | CompiledCircuit | Simulator | str | Path, t_end: object = None,
+             dt: object = None, rtol: object = None,
+             overrides: Mapping[str, object] | None = None, max_step: object = None) -> Results:
+    """Simulate a circuit (object, file path, or compiled circuit).
 
-
-def simulator_for(circuit: Circuit) -> Simulator:
-    """The Simulator of this circuit's structure, compiled once and reused while only
-    parameter values change (they are passed as numbers at run time)."""
-    key = _structure(circuit)
-    if key in _SIMULATORS:
-        _SIMULATORS.move_to_end(key)
-        return _SIMULATORS[key]
-    simulator = Simulator(compile_circuit(circuit))
-    _SIMULATORS[key] = simulator
-    if len(_SIMULATORS) > _CACHE_SIZE:
-        _SIMULATORS.popitem(last=False)
-    return simulator
-
-
-def _values(circuit: Circuit) -> dict[str, float]:
-    values = {f"fluid.{k}": v for k, v in circuit.fluid.values.items()}
-    for name, comp in circuit.components.items():
-        values.update({f"{name}.{k}": float(v) for k, v in comp.values.items()
-                       if not isinstance(v, (Table, Ref)) and not comp.parameters[k].structural})
-    return values
-
-
-def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | None = None,
-             dt: float | None = None, rtol: float | None = None,
-             overrides: Mapping[str, object] | None = None) -> Results:
-    """Simulate a circuit (object, file path, compiled model or simulator).
-
-    ``overrides`` {"comp.param": value} change parameters without editing the file. A circuit
-    is compiled once per structure: new numbers for parameters of the compiled DAE are passed
-    to the same integrator; a change of structure (an optional parameter that was left out, a
-    time table, a structural parameter) compiles anew.
+    ``overrides`` {"comp.param": value} change parameters without editing the file; times and
+    values take SI numbers or unit strings. A circuit is compiled once per structure: new
+    numbers for late-bound parameters go to the same integrators; a change of structure (an
+    optional parameter left out, a time table, a structural parameter) compiles anew.
     """
     if isinstance(circuit, (str, Path)):
         circuit = load_circuit(circuit)
-    overrides = dict(overrides or {})
+    if isinstance(circuit, Simulator):
+        raise CircuitError("simulate takes a circuit or a compiled circuit (injnet.compile); "
+                           "a Simulator is run with Simulator.run")
     if isinstance(circuit, Circuit):
         if overrides:
-            # the components are built again with the new values, so every check of theirs
-            # holds; a change of numbers only keeps the structure and its compiled model
-            circuit = circuit.with_overrides(split_overrides(circuit, overrides))
-        simulator = simulator_for(circuit)
-        numeric = _values(circuit)
-        settings = circuit.settings
-    else:
-        simulator = circuit if isinstance(circuit, Simulator) else Simulator(circuit)
-        bad = [k for k, v in overrides.items() if not isinstance(v, (int, float))]
-        if bad:
-            raise CircuitError(f"overrides of a compiled model are SI numbers; {', '.join(bad)} "
-                               "is not (pass the Circuit to convert unit strings)")
-        numeric = {k: float(v) for k, v in overrides.items()}  # type: ignore[arg-type]
-        settings = simulator.model.settings
-    t_end = t_end if t_end is not None else settings.get("t_end")
-    if t_end is None:
-        raise CircuitError("no end time: pass t_end (CLI --t-end) or write simulation: {t_end: ...}")
-    return simulator.run(
-        t_end,
-        dt=dt if dt is not None else settings.get("dt"),
-        rtol=rtol if rtol is not None else settings.get("rtol", 1e-6),
-        parameters=numeric,
-        max_step=settings.get("max_step", 0.0),
-        initialize=str(settings.get("initialize", "given")),
-    )
+            circuit = circuit.with_overrides(overrides)
+        return _compiled_for(circuit).run(circuit, t_end, dt, rtol, max_step)
+    return circuit.simulate(t_end, dt, rtol, max_step, parameters=overrides)

@@ -113,10 +113,11 @@ def harness(name: str, direct: bool) -> injnet.Circuit:
 @pytest.mark.parametrize("name", TYPES)
 def test_standard_run(name):
     try:
-        model = injnet.compile_circuit(harness(name, direct=True))
+        compiled = injnet.compile(harness(name, direct=True))
     except injnet.StructureError:
-        model = injnet.compile_circuit(harness(name, direct=False))
+        compiled = injnet.compile(harness(name, direct=False))
+    model = compiled.model
     assert model.p.shape[0] == len(model.p_names) == len(model.p_default)
-    res = injnet.simulate(model, t_end=1e-4, dt=1e-5)
+    res = compiled.simulate(t_end=1e-4, dt=1e-5)
     for column, values in res.columns.items():
         assert np.all(np.isfinite(values)), column

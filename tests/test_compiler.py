@@ -28,14 +28,16 @@ def test_constant_fluid_chamber_pressure_is_explicit():
     assert model.z_names == [] and model.x_names == ["node[feed.port].m"]
 
 
-def test_chamber_directly_on_a_pressure_source_is_rejected_by_name():
-    with pytest.raises(StructureError, match=r"cv.*rail|rail.*cv"):
-        injnet.compile_circuit(circuit("""
-        components:
-          rail: {type: pressure_source, p: 100 MPa}
-          cv:   {type: chamber, volume: 1 mm^3}
-        connections: [[rail.port, cv.port]]
-        """))
+def test_chamber_directly_on_a_pressure_source_makes_its_mass_dependent():
+    model = injnet.compile_circuit(circuit("""
+    components:
+      rail: {type: pressure_source, p: 100 MPa}
+      cv:   {type: chamber, volume: 1 mm^3}
+    connections: [[rail.port, cv.port]]
+    """))
+    # the node's fluid mass is no state any more: the source's pressure fixes it
+    assert model.x_names == [] and "node[rail.port].m" in model.z_names
+    assert len(model.eliminated) == 1 and "node[rail.port].m" in model.eliminated[0]
 
 
 def test_two_pressure_sources_on_one_node_are_over_determined():
@@ -159,7 +161,8 @@ def test_a_reference_follows_its_target_when_the_target_is_overridden():
 
 @pytest.mark.parametrize("ref, fragment", [("@rail.q", "names no parameter"),
                                            ("@z.d", "is in m, expected Pa"),
-                                           ("@rail", "not a reference")])
+                                           ("@rail", "names no parameter"),
+                                           ("@", "not a reference")])
 def test_bad_references_are_named(ref, fragment):
     with pytest.raises(CircuitError, match=fragment):
         injnet.compile_circuit(circuit(REFERENCED.replace('"@rail.p"', f'"{ref}"')))

@@ -75,7 +75,7 @@ def test_bad_overrides_are_one_line(args, fragment, tmp_path, capsys):
 
 def test_missing_file_is_one_line(tmp_path, capsys):
     assert main(["check", str(tmp_path / "nope.yaml")]) == 1
-    assert "cannot read circuit file" in capsys.readouterr().err
+    assert "nope.yaml: no such file" in capsys.readouterr().err
 
 
 def test_structural_problem_from_the_console_script(tmp_path):
@@ -83,7 +83,7 @@ def test_structural_problem_from_the_console_script(tmp_path):
     path.write_text(textwrap.dedent("""\
         components:
           rail: {type: pressure_source, p: 100 MPa}
-          cv:   {type: chamber, volume: 1 mm^3}
+          cv:   {type: tank, p: 1 bar}
         connections: [[rail.port, cv.port]]
         simulation: {t_end: 1 ms}
         """))

@@ -62,7 +62,7 @@ def test_a_looser_tolerance_gives_the_same_event(injector, main_event):
 
 
 def test_runs_are_deterministic(injector, main_event):
-    injnet.api._SIMULATORS.clear()  # compile again from scratch
+    injnet.api._COMPILED.clear()  # compile again from scratch
     again, _ = event(injector)
     assert np.array_equal(again["holes.mdot"], main_event[0]["holes.mdot"])
 

@@ -28,7 +28,7 @@ def fed_mass(t: np.ndarray) -> np.ndarray:
 def test_table_corners_are_breakpoints_and_the_profile_is_integrated_exactly():
     model = injnet.compile_circuit(circuit(RAMP))
     assert model.breakpoint_times(model.p_default) == pytest.approx([0.0, 0.3e-3, 0.7e-3, 0.8e-3])
-    res = injnet.simulate(model, t_end=1e-3, dt=3.7e-5)  # a grid that misses every corner
+    res = injnet.compile(circuit(RAMP)).simulate(t_end=1e-3, dt=3.7e-5)  # misses every corner
     expected = PREF + E0 * np.log(1 + fed_mass(res.time) / (RHO0 * 1e-6))
     # 1 Pa is a mass error of 1e-9 of the chamber's content (E = 1.5 GPa)
     assert np.allclose(res["cv.p"] - PREF, expected - PREF, rtol=1e-6, atol=1.0)

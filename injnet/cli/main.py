@@ -128,16 +128,36 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
     return 0
 
 
+def _hierarchy(circuit) -> list[str]:
+    """The subcircuit instances as an indented tree, with their files and parameters."""
+    lines = []
+    for path, sub in sorted(circuit.subcircuits.items()):
+        depth = path.count(".")
+        params = ", ".join(f"{k.rpartition('.')[2]} = {circuit.parameters[k].value:g}"
+                           f" {circuit.parameters[k].declaration.unit}" for k in sub.parameters)
+        members = sum(1 for name in circuit.components if name.startswith(path + "."))
+        lines.append(f"  {'  ' * depth}{path.rpartition('.')[2]}: {sub.name} ({sub.file}), "
+                     f"{members} components; ports {', '.join(sub.ports) or 'none'}"
+                     + (f"; {params}" if params else ""))
+    return lines
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
-    from ..api import compile_circuit, load_circuit
+    from ..api import load_circuit
+    from ..compiler.dae import compile_circuit
 
     circuit = load_circuit(args.file)
     model = compile_circuit(circuit)
     print(f"{circuit.name}: {len(circuit.components)} components, {len(model.nodes)} nodes")
+    if circuit.subcircuits:
+        print("  subcircuits:")
+        print("\n".join(_hierarchy(circuit)))
     print(f"  differential variables: {len(model.x_names)}  ({', '.join(model.x_names)})")
     print(f"  algebraic variables:    {len(model.z_names)}  ({', '.join(model.z_names)})")
     print(f"  algebraic equations:    {model.alg.shape[0]}")
     print(f"  parameters:             {len(model.p_names)}")
+    for note in model.eliminated:
+        print(f"  index reduction: {note}")
     print("  problems found: none (index-1 DAE, every port connected)")
     return 0
 
@@ -170,7 +190,10 @@ def _cmd_describe(args: argparse.Namespace) -> int:
     try:
         cls = component_type(args.type)
     except CircuitError as err:
-        raise CircuitError(err.message.split(";")[0] + suggest(args.type, fluids)) from None
+        if _describe_circuit(args.type):
+            return 0
+        raise CircuitError(err.message.split(";")[0] + suggest(args.type, fluids)
+                           + " (or give a circuit file to describe a subcircuit)") from None
     print(f"{args.type}: {(cls.__doc__ or '').strip()}\n\nparameters:")
     _print_parameters(cls.parameters)
     print("ports:")
@@ -181,9 +204,50 @@ def _cmd_describe(args: argparse.Namespace) -> int:
         opt = " (optional)" if port.optional else ""
         print(f"  {name:14s} {port.domain.name}: {across}{through} — {port.description}{opt}")
     print("variables (result columns <name>.<variable>):")
-    for name, var in {**cls.variables, **cls.states}.items():
-        print(f"  {name:14s} [{var.unit}] {var.description}")
+    for name, var in {**cls.states, **cls.variables, **cls.unknowns}.items():
+        label = name if var.indices is None else f"{name}[k]"
+        span = "" if var.indices is None else f" (k = {var.indices})"
+        print(f"  {label:14s} [{var.unit}] {var.description}{span}")
     return 0
+
+
+def _describe_circuit(name: str) -> bool:
+    """Describe a circuit file as a subcircuit: its parameters, exposed ports, parts."""
+    from ..io.yaml_loader import find_circuit_file, parse_circuit
+    from ..io.yaml_reader import read_text
+
+    path = find_circuit_file(name)
+    if not path.is_file():
+        return False
+    circuit = parse_circuit(read_text(path), str(path), directory=path.parent, file=path)
+    text = circuit.text or ""
+    print(f"subcircuit {circuit.name} ({path})")
+    print("parameters (set them on the instance: name: value):")
+    for key, par in circuit.parameters.items():
+        if "." not in key:
+            print(f"  {key:14s} [{par.declaration.unit}] {par.declaration.description} "
+                  f"(default {par.value:g})")
+    exposed = _exposed_ports(text, circuit)
+    print("ports (connect them as <instance>.<port>):")
+    for port, (target, domain) in exposed.items():
+        print(f"  {port:14s} {domain}: {target}")
+    print(f"components: {len(circuit.components)}" + (
+        f"; subcircuits:\n" + "\n".join(_hierarchy(circuit)) if circuit.subcircuits else ""))
+    return True
+
+
+def _exposed_ports(text: str, circuit) -> dict[str, tuple[str, str]]:
+    """The ports a circuit file exposes: name -> (component.port, domain)."""
+    from ..io.yaml_reader import load_yaml
+
+    declared = (load_yaml(text, circuit.source or "") or {}).get("ports") or {}
+    out = {}
+    for port, target in declared.items():
+        comp, _, name = str(target).rpartition(".")
+        component = circuit.components.get(comp)
+        domain = component.ports[name].domain.name if component and name in component.ports else "?"
+        out[port] = (str(target), domain)
+    return out
 
 
 def _print_parameters(parameters: dict) -> None:

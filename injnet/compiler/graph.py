@@ -30,7 +30,7 @@ class Node:
 
 
 def _resolve(circuit: Circuit, text: str, where: str | None) -> tuple[PortRef, Port]:
-    comp_name, _, port_name = text.partition(".")
+    comp_name, _, port_name = text.rpartition(".")  # component names may be dotted paths
     if comp_name not in circuit.components:
         raise CircuitError(f"connection names unknown component '{comp_name}' in '{text}'"
                            f"{suggest(comp_name, circuit.components)}", where)

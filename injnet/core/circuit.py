@@ -1,15 +1,51 @@
-"""A circuit: named components, the connections between their ports, the fluid, run settings."""
+"""A circuit: named components, the connections between their ports, the fluid, parameters of
+its own, run settings; flat, with the hierarchy it was built from kept beside it.
+
+Names are dotted paths: a component ``holes`` inside the subcircuit instance ``noz`` is
+``noz.holes``; its parameter ``d`` is ``noz.holes.d`` and its result column ``noz.holes.mdot``.
+A (sub)circuit's own parameters (``parameters:`` in its file) are ``noz.d_hole``. Every
+parameter of the circuit has one key of that form (``fluid.temperature`` for the fluid's).
+
+A parameter may follow another one ("@rail.p", or "@d_hole" for a parameter of the enclosing
+circuit): the reference is resolved when the component is added, so the component's checks see
+the number, and the link is kept so that both share one late-bound symbol.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from .component import Component, component_type
+from .declarations import Parameter, Ref, Table
 from .errors import CircuitError, suggest
 from .fluid import Fluid, make_fluid
+from .units import same_dimension
 
 Connection = tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class CircuitParameter:
+    """A parameter of a (sub)circuit: its declaration, SI value, and the key it follows."""
+
+    declaration: Parameter
+    value: float
+    link: str | None = None
+    where: str | None = None
+
+
+@dataclass
+class Subcircuit:
+    """An instance of a subcircuit file inside a circuit, as the hierarchy shows it."""
+
+    path: str
+    file: str
+    name: str
+    #: exposed port name -> the flattened "component.port" it stands for
+    ports: dict[str, str]
+    parameters: list[str]
+    where: str | None = None
 
 
 @dataclass
@@ -31,18 +67,95 @@ class Circuit:
     source: str | None = None
     #: where each component / connection was written, for error messages ("file:line")
     where: dict[str, str] = field(default_factory=dict)
-    #: roles of components for summaries, e.g. {"injector": {"nozzle": "holes", ...}}
-    report: dict[str, dict] = field(default_factory=dict)
+    #: roles of components for summaries by instance path ("" the circuit itself):
+    #: {"": {"injector": {"nozzle": "holes", ...}}, "inj2": {"injector": {...}}}
+    reports: dict[str, dict[str, dict]] = field(default_factory=dict)
+    #: the circuit's own parameters and those of its subcircuit instances, by key
+    parameters: dict[str, CircuitParameter] = field(default_factory=dict)
+    #: subcircuit instances by path
+    subcircuits: dict[str, Subcircuit] = field(default_factory=dict)
+    #: the text of the file it was read from (kept with results)
+    text: str | None = None
 
-    def add(self, name: str, type_name: str, **parameters: object) -> Component:
-        """Add a component of type ``type_name``; parameters as numbers (SI) or unit strings."""
+    @property
+    def report(self) -> dict[str, dict]:
+        """The roles declared by the circuit itself (not by its subcircuits)."""
+        return self.reports.get("", {})
+
+    def injectors(self) -> dict[str, dict]:
+        """Injector roles of the circuit and of every subcircuit instance, by instance path."""
+        return {path: kinds["injector"] for path, kinds in self.reports.items()
+                if "injector" in kinds}
+
+    # --- building ------------------------------------------------------------------------
+    def add(self, name: str, type_name: str, /, **parameters: object) -> Component:
+        """Add a component of type ``type_name``; parameters as numbers (SI), unit strings,
+        tables, or references "@comp.param" to parameters already in the circuit."""
         if not name.isidentifier():
             raise CircuitError(f"component name '{name}' must be an identifier (letters, digits, _)")
-        if name in self.components:
-            raise CircuitError(f"component '{name}' is defined twice")
-        component = component_type(type_name)(name, **parameters)
+        cls = component_type(type_name)
+        values, links = self.resolve_values(cls.parameters, parameters, "",
+                                            f"component '{name}' ({type_name})")
+        return self.add_component(name, type_name, values, links)
+
+    def add_component(self, name: str, type_name: str, values: Mapping[str, object],
+                      links: Mapping[str, str] | None = None) -> Component:
+        """Add a component under its full (dotted) ``name`` with resolved values; ``links``
+        {parameter: key} names the parameters that follow another one."""
+        if name in self.components or name in self.parameters:
+            raise CircuitError(f"'{name}' is defined twice")
+        component = component_type(type_name)(name, values, links)
         self.components[name] = component
         return component
+
+    def add_parameter(self, key: str, declaration: Parameter, value: float,
+                      link: str | None = None, where: str | None = None) -> None:
+        """Declare a parameter of the circuit (or of a subcircuit instance) under ``key``."""
+        if key in self.parameters or key in self.components:
+            raise CircuitError(f"'{key}' is defined twice")
+        declaration.check_range(value)
+        self.parameters[key] = CircuitParameter(declaration, value, link, where)
+
+    def resolve_values(self, declared: Mapping[str, Parameter], raw: Mapping[str, object],
+                       scope: str, owner: str) -> tuple[dict[str, object], dict[str, str]]:
+        """Raw values with every reference replaced by the value of the parameter it names
+        (already in the circuit), and the links {parameter: key followed}."""
+        values: dict[str, object] = {}
+        links: dict[str, str] = {}
+        for key, value in raw.items():
+            decl = declared.get(key)
+            ref = _reference(decl, value) if decl is not None else None
+            if ref is None:
+                values[key] = value
+                continue
+            target = self.resolve_reference(ref.target, scope, f"{owner}, parameter '{key}'")
+            target_decl = self.declaration(target)
+            if not same_dimension(target_decl.unit, decl.unit):  # type: ignore[union-attr]
+                raise CircuitError(f"{owner}, parameter '{key}': @{ref.target} is in "
+                                   f"{target_decl.unit}, expected {decl.unit}")  # type: ignore[union-attr]
+            values[key] = self.value(target)
+            links[key] = self.root(target)
+        return values, links
+
+    def resolve_reference(self, target: str, scope: str, owner: str) -> str:
+        """The key of the parameter a reference names, looked up in ``scope``: "@d_hole" a
+        parameter of the enclosing (sub)circuit, "@rail.p" a component's parameter."""
+        key = f"{scope}.{target}" if scope else target
+        if key in self.parameters:
+            return key
+        comp, _, param = key.rpartition(".")
+        if comp in self.components and param in self.components[comp].parameters:
+            if param not in self.components[comp].values:
+                raise CircuitError(f"{owner}: @{target} is an optional parameter left out")
+            value = self.components[comp].values[param]
+            if not isinstance(value, float):
+                raise CircuitError(f"{owner}: @{target} must be a plain number parameter "
+                                   "(not a table or curve)")
+            return key
+        known = [k[len(scope) + 1:] if scope else k for k in self._keys()
+                 if not scope or k.startswith(scope + ".")]
+        raise CircuitError(f"{owner}: reference @{target} names no parameter defined before it"
+                           f"{suggest(target, known)}")
 
     def connect(self, *ports: str) -> None:
         """Join ports ("comp.port") into one node: equal across variables, through sum zero."""
@@ -53,26 +166,150 @@ class Circuit:
     def set_fluid(self, model: str, **parameters: object) -> None:
         self.fluid = make_fluid(model, **parameters)
 
-    def with_overrides(self, overrides: Mapping[str, object]) -> Circuit:
-        """A copy with parameters changed: {"comp.param": value, "fluid.temperature": "60 degC"}."""
-        fluid_values: dict[str, object] = dict(self.fluid.values)
-        per_component: dict[str, dict[str, object]] = {}
-        for key, value in overrides.items():
-            comp, _, param = key.partition(".")
-            if not param:
-                raise CircuitError(f"override '{key}' must be written component.parameter")
-            if comp == "fluid":
-                fluid_values[param] = value
-            elif comp in self.components:
-                per_component.setdefault(comp, {})[param] = value
+    # --- parameters by key -----------------------------------------------------------------
+    def _keys(self) -> list[str]:
+        keys = list(self.parameters)
+        keys += [f"{name}.{p}" for name, comp in self.components.items() for p in comp.parameters]
+        keys += [f"fluid.{p}" for p in self.fluid.parameters]
+        return keys
+
+    def declaration(self, key: str, flag: str = "parameter") -> Parameter:
+        """The declaration of a parameter key; a clear error naming the nearest keys."""
+        if key in self.parameters:
+            return self.parameters[key].declaration
+        owner, _, name = key.rpartition(".")
+        if owner == "fluid":
+            if name in self.fluid.parameters:
+                return self.fluid.parameters[name]
+            raise CircuitError(f"{flag} {key}: fluid '{self.fluid.model_name}' has no parameter "
+                               f"'{name}'{suggest(name, self.fluid.parameters)}")
+        if owner in self.components:
+            comp = self.components[owner]
+            if name in comp.parameters:
+                return comp.parameters[name]
+            raise CircuitError(f"{flag} {key}: component '{owner}' ({comp.type_name}) has no "
+                               f"parameter '{name}'{suggest(name, comp.parameters)}")
+        if owner in self.subcircuits:
+            raise CircuitError(f"{flag} {key}: subcircuit '{owner}' has no parameter '{name}'"
+                               f"{suggest(name, [k.rpartition('.')[2] for k in self.parameters if k.startswith(owner + '.')])}")
+        where = owner or key
+        raise CircuitError(f"{flag} {key}: no component, subcircuit or parameter '{where}'"
+                           f"{suggest(where, [*self.components, *self.subcircuits, *self.parameters, 'fluid'])}")
+
+    def value(self, key: str) -> float | Table:
+        """The SI value of a parameter key."""
+        self.declaration(key)
+        if key in self.parameters:
+            return self.parameters[key].value
+        owner, _, name = key.rpartition(".")
+        if owner == "fluid":
+            return self.fluid.values[name]
+        value = self.components[owner].values.get(name)
+        if value is None:
+            raise CircuitError(f"{key} is an optional parameter that was left out")
+        return value
+
+    def root(self, key: str) -> str:
+        """The key a parameter finally follows (itself when it follows nothing)."""
+        seen = []
+        while True:
+            seen.append(key)
+            if key in self.parameters:
+                link = self.parameters[key].link
             else:
-                raise CircuitError(f"override '{key}': no component '{comp}'"
-                                   f"{suggest(comp, [*self.components, 'fluid'])}")
-        copy = Circuit(self.name, make_fluid(self.fluid.model_name, **fluid_values),
-                       {}, list(self.connections), dict(self.settings), self.source,
-                       dict(self.where), dict(self.report))
+                owner, _, name = key.rpartition(".")
+                comp = self.components.get(owner)
+                link = comp.links.get(name) if comp is not None else None
+            if link is None:
+                return key
+            if link in seen:
+                raise CircuitError("parameters follow each other in a cycle: " + " -> ".join(seen))
+            key = link
+
+    # --- variants --------------------------------------------------------------------------
+    def with_overrides(self, overrides: Mapping[str, object]) -> Circuit:
+        """A copy with parameters changed: {"comp.param": value, "noz.d_hole": "130 um",
+        "fluid.temperature": "60 degC"}. Every component is built again, so its checks hold
+        for the new values; parameters that follow a changed one follow it; a parameter that
+        followed another and is given a value of its own stops following."""
+        converted: dict[str, object] = {}
+        for key, raw in overrides.items():
+            declaration = self.declaration(key, "override")
+            try:
+                converted[key] = declaration.convert(raw)
+            except CircuitError as err:
+                raise CircuitError(f"override {key}: {err.message}") from None
+            if isinstance(converted[key], Ref):
+                raise CircuitError(f"override {key}: a reference cannot be set by an override; "
+                                   "give a value")
+        fluid_values = dict(self.fluid.values)
+        fluid_values.update({k.rpartition(".")[2]: v for k, v in converted.items()
+                             if k.rpartition(".")[0] == "fluid" and k not in self.parameters})
+        copy = Circuit(self.name, make_fluid(self.fluid.model_name, **fluid_values), {},
+                       list(self.connections), dict(self.settings), self.source, dict(self.where),
+                       {k: dict(v) for k, v in self.reports.items()}, {}, dict(self.subcircuits),
+                       self.text)
+
+        def new_value(key: str, own: object, link: str | None) -> tuple[object, str | None]:
+            if key in converted:
+                return converted[key], None
+            if link is not None:  # links name roots, which follow nothing
+                return (converted[link] if link in converted else self.value(link)), link
+            return own, None
+
+        for key, par in self.parameters.items():
+            value, link = new_value(key, par.value, par.link)
+            par.declaration.check_range(float(value))  # type: ignore[arg-type]
+            copy.parameters[key] = replace(par, value=float(value), link=link)  # type: ignore[arg-type]
         for name, comp in self.components.items():
-            values: dict[str, object] = dict(comp.values)
-            values.update(per_component.get(name, {}))
-            copy.components[name] = type(comp)(name, **values)
+            values: dict[str, object] = {}
+            links: dict[str, str] = {}
+            for param, own in comp.values.items():
+                values[param], link = new_value(f"{name}.{param}", own, comp.links.get(param))
+                if link is not None:
+                    links[param] = link
+            for key, value in converted.items():
+                owner, _, param = key.rpartition(".")
+                if owner == name and param not in values:
+                    values[param] = value
+            copy.components[name] = type(comp)(name, values, links)
         return copy
+
+    def structure(self) -> tuple:
+        """What a compiled DAE depends on beyond the numbers bound late: types, which
+        parameters are given, time tables and curves (compiled in as constants), links,
+        structural numbers, connections, fluid model."""
+        parts = []
+        for name, comp in self.components.items():
+            given = []
+            for key, value in sorted(comp.values.items()):
+                if isinstance(value, Table):
+                    given.append((key, (tuple(value.times), tuple(value.values))))
+                elif key in comp.links:
+                    given.append((key, "@" + comp.links[key],
+                                  value if comp.parameters[key].structural else None))
+                else:
+                    given.append((key, value if comp.parameters[key].structural else None))
+            parts.append((name, comp.type_name, tuple(given)))
+        params = tuple((k, p.link) for k, p in self.parameters.items())
+        return (self.name, self.fluid.model_name, tuple(parts), params, tuple(self.connections))
+
+    def late_bound_values(self) -> dict[str, float]:
+        """The SI values of every parameter bound late, by key (what a compiled circuit of
+        this structure takes as numbers)."""
+        values = {f"fluid.{k}": v for k, v in self.fluid.values.items()}
+        values.update({k: p.value for k, p in self.parameters.items() if p.link is None})
+        for name, comp in self.components.items():
+            values.update({f"{name}.{k}": float(v) for k, v in comp.values.items()
+                           if not isinstance(v, Table) and k not in comp.links
+                           and not comp.parameters[k].structural})
+        return values
+
+
+def _reference(decl: Parameter, value: object) -> Ref | None:
+    if isinstance(value, Ref):
+        return value
+    if isinstance(value, str) and value.strip().startswith("@"):
+        ref = decl.convert(value)
+        return ref if isinstance(ref, Ref) else None
+    return None

@@ -1,29 +1,32 @@
 """The component base class and the catalogue of component types.
 
-A component class declares ``Parameter``, ``Port``, ``State`` and ``Variable`` attributes and
-writes its physics in ``equations(s)``, where ``s`` gives CasADi symbols by name:
+A component class declares ``Parameter``, ``Port``, ``State``, ``Variable`` and ``Unknown``
+attributes and writes its physics in ``equations(s)``; ``s`` is the contract of
+``injnet.core.equations`` (read symbols by name, assign to define, ``s.der.x = ...`` for a
+state, ``s.residual(...)``, ``s.store(port, ...)`` for storage on a node, ``s.after(t)``).
 
-- ``s.<param>`` a parameter (a symbol bound late; ``None`` if an optional one was left out),
-- ``s.<port>.<var>`` a port variable (``s.a.p``, ``s.flange.F``),
-- ``s.<state>`` / ``s.<variable>`` its own states and variables, ``s.time`` the time,
-- ``s.fluid`` the circuit's fluid (``rho(p)``, ``bulk_modulus(p)``, ``nu(p)``, ...).
+Parameter values are SI numbers (or tables) by the time a component is built: references
+"@comp.param" are resolved by the circuit first, so ``check`` always sees numbers; ``links``
+records which parameters follow another one (they share its late-bound symbol).
 
-Assigning defines: ``s.mdot = ...`` (a variable), ``s.a.mdot = ...`` (a port variable),
-``s.der.x = ...`` (a state derivative). ``s.residual(expr)`` adds an implicit equation
-``0 = expr``. Storage that belongs to a node rather than to one component (a fluid volume, a
-mass) is declared with ``s.store(...)``, so that two chambers or two masses on one node merge
-into one storage and the DAE stays index 1.
+Third-party packages add component types through the entry-point group ``injnet.components``
+(each entry point names a module or class; importing it registers its classes).
 """
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Mapping
+from importlib import metadata
 from typing import Any, ClassVar
 
-from .declarations import Parameter, Ref, State, Table, Variable
+from .declarations import Parameter, State, Table, Unknown, Variable
 from .errors import CircuitError, suggest
 from .ports import Port
 
 _REGISTRY: dict[str, type[Component]] = {}
+_PLUGINS_LOADED = False
+ENTRY_POINT_GROUP = "injnet.components"
 
 
 class Component:
@@ -34,12 +37,13 @@ class Component:
     ports: ClassVar[dict[str, Port]] = {}
     states: ClassVar[dict[str, State]] = {}
     variables: ClassVar[dict[str, Variable]] = {}
+    unknowns: ClassVar[dict[str, Unknown]] = {}
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        found: dict[str, dict[str, Any]] = {"parameters": {}, "ports": {}, "states": {},
-                                            "variables": {}}
-        kinds = {Parameter: "parameters", Port: "ports", State: "states", Variable: "variables"}
+        kinds = {Parameter: "parameters", Port: "ports", State: "states", Variable: "variables",
+                 Unknown: "unknowns"}
+        found: dict[str, dict[str, Any]] = {kind: {} for kind in kinds.values()}
         for klass in reversed(cls.__mro__):
             for name, value in vars(klass).items():
                 kind = kinds.get(type(value))
@@ -52,19 +56,26 @@ class Component:
         if cls.type_name:
             _REGISTRY[cls.type_name] = cls
 
-    def __init__(self, name: str, **values: object) -> None:
+    def __init__(self, name: str, values: Mapping[str, object] | None = None,
+                 links: Mapping[str, str] | None = None) -> None:
         self.name = name
         self.values: dict[str, float | Table] = {}
-        for key, raw in values.items():
+        #: parameters that follow another one: {parameter: the dotted path it follows}
+        self.links: dict[str, str] = dict(links or {})
+        where = f"component '{name}' ({self.type_name})"
+        for key, raw in (values or {}).items():
             if key not in self.parameters:
                 raise CircuitError(
-                    f"{self.type_name} has no parameter '{key}'{suggest(key, self.parameters)}; "
+                    f"{self.type_name} has no parameter '{key}'{suggest(str(key), self.parameters)}; "
                     f"parameters: {', '.join(self.parameters)}", where=f"component '{name}'")
             try:
-                self.values[key] = self.parameters[key].convert(raw)
+                value = self.parameters[key].convert(raw)
             except CircuitError as err:
-                raise CircuitError(f"parameter '{key}': {err.message}",
-                                   where=f"component '{name}'") from None
+                raise CircuitError(f"parameter '{key}': {err.message}", where=where) from None
+            if not isinstance(value, (float, Table)):
+                raise CircuitError(f"parameter '{key}': the reference {raw!r} must be resolved by "
+                                   "the circuit (Circuit.add resolves it)", where=where)
+            self.values[key] = value
         for key, par in self.parameters.items():
             if key not in self.values and par.default is not None:
                 self.values[key] = float(par.default)
@@ -72,16 +83,11 @@ class Component:
         if missing:
             raise CircuitError(
                 f"missing parameter {', '.join(repr(m) for m in missing)} "
-                f"({'; '.join(self.parameters[m].description for m in missing)})",
-                where=f"component '{name}' ({self.type_name})")
+                f"({'; '.join(self.parameters[m].description for m in missing)})", where=where)
         try:
             self.check()
-        except TypeError:
-            # a check comparing a "@comp.param" reference: its value is known only at compile
-            if not any(isinstance(v, Ref) for v in self.values.values()):
-                raise
         except CircuitError as err:
-            raise CircuitError(err.message, where=f"component '{name}' ({self.type_name})") from None
+            raise CircuitError(err.message, where=where) from None
 
     def check(self) -> None:
         """Cross-parameter checks (e.g. exactly one of two alternatives); raise CircuitError."""
@@ -105,8 +111,25 @@ class Component:
         return f"{type(self).__name__}({self.name!r})"
 
 
+def _load_plugins() -> None:
+    """Import the modules of the ``injnet.components`` entry points once (they register their
+    component classes); a plug-in that fails to load is named on stderr and skipped."""
+    global _PLUGINS_LOADED
+    if _PLUGINS_LOADED:
+        return
+    _PLUGINS_LOADED = True
+    for entry in metadata.entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            entry.load()
+        except Exception as err:  # noqa: BLE001  (a broken plug-in must not stop injnet)
+            package = entry.dist.name if entry.dist else "?"
+            print(f"warning: component plug-in '{entry.name}' ({package}) failed to load: "
+                  f"{type(err).__name__}: {err}", file=sys.stderr)
+
+
 def component_types() -> dict[str, type[Component]]:
-    """All registered component types by type name (the library registers on import)."""
+    """All registered component types by type name: the library's and the plug-ins'."""
+    _load_plugins()
     return dict(sorted(_REGISTRY.items()))
 
 

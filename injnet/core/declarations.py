@@ -6,6 +6,7 @@ from these. Each declaration learns its name from the class attribute it is assi
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,9 +32,19 @@ class Table:
 @dataclass(frozen=True)
 class Ref:
     """A parameter bound to another one, written "@component.parameter" (e.g. a chamber's
-    initial pressure that follows the rail pressure in a sweep)."""
+    initial pressure that follows the rail pressure in a sweep), or "@name" for a parameter of
+    the enclosing (sub)circuit. ``target`` is the dotted path as written; the circuit resolves
+    it in its scope before the components are built."""
 
     target: str
+
+    @staticmethod
+    def parse(text: str) -> Ref:
+        target = text.strip()[1:]
+        if not target or not all(part.isidentifier() for part in target.split(".")):
+            raise CircuitError(f"'{text}' is not a reference: write @component.parameter or "
+                               "@parameter (a parameter of the enclosing circuit)")
+        return Ref(target)
 
 
 @dataclass(frozen=True)
@@ -84,10 +95,10 @@ class Parameter:
         if isinstance(raw, Ref):
             return raw
         if isinstance(raw, str) and raw.strip().startswith("@"):
-            target = raw.strip()[1:]
-            if target.count(".") != 1 or not all(p.isidentifier() for p in target.split(".")):
-                raise CircuitError(f"'{raw}' is not a reference: write @component.parameter")
-            return Ref(target)
+            if self.curve:
+                raise CircuitError(f"a curve takes a table [[x, value], ...], not a reference "
+                                   f"('{raw}')")
+            return Ref.parse(raw)
         if isinstance(raw, Table) and (self.table or self.curve):
             return raw
         if (self.table or self.curve) and isinstance(raw, (list, tuple)):
@@ -118,34 +129,62 @@ class Parameter:
         return Table(times, values)
 
 
+def index_range(spec: str, structural: dict[str, float]) -> range:
+    """The indices of an indexed declaration: "0..N", "1..N-1" (ends included), with N a
+    structural parameter of the component."""
+    def bound(text: str) -> int:
+        match = _BOUND.match(text.strip())
+        if not match:
+            raise ValueError(f"bad index bound '{text}' (write e.g. 0, N, N-1)")
+        name, sign, offset = match.groups()
+        base = int(structural[name]) if name and not name.isdigit() else int(name or 0)
+        return base + (int(offset) if sign == "+" else -int(offset) if sign == "-" else 0)
+
+    low, _, high = spec.partition("..")
+    return range(bound(low), bound(high) + 1)
+
+
+_BOUND = re.compile(r"^([A-Za-z_]\w*|\d+)?\s*(?:([-+])\s*(\d+))?$")
+
+
 @dataclass(frozen=True)
-class State:
-    """A differential state owned by a component; its derivative is set with ``s.der.<name>``.
-
-    ``start`` is a number or the name of a parameter giving the initial value.
-    """
-
-    unit: str
-    description: str
-    nominal: float
-    start: float | str = 0.0
-    name: str = field(default="", compare=False)
-
-    def __set_name__(self, owner: type, name: str) -> None:
-        object.__setattr__(self, "name", name)
-
-
-@dataclass(frozen=True)
-class Variable:
-    """A named variable of a component: defined by assignment in ``equations`` (an output), or,
-    when never assigned, an algebraic unknown fixed by residual equations (``start`` guesses it).
-    """
+class _Unknown:
+    """Shared fields of what a component solves for: unit, description, nominal magnitude (it
+    scales the tolerance), start value and, for an indexed family, its index range."""
 
     unit: str
     description: str
     nominal: float = 1.0
-    start: float = 0.0
+    start: float | str = 0.0
+    indices: str | None = None
     name: str = field(default="", compare=False)
 
     def __set_name__(self, owner: type, name: str) -> None:
         object.__setattr__(self, "name", name)
+
+    def column(self, index: int | None = None) -> str:
+        return self.name if index is None else f"{self.name}[{index}]"
+
+
+@dataclass(frozen=True)
+class State(_Unknown):
+    """A differential state owned by a component; its derivative is set with
+    ``s.der.<name> = expr`` (``s.der.<name>[k] = expr`` for an indexed family).
+
+    ``start`` is a number or the name of a parameter giving the initial value.
+    """
+
+
+@dataclass(frozen=True)
+class Variable(_Unknown):
+    """An output of a component: it must be defined by assignment in ``equations``
+    (``s.<name> = expr``); a variable never assigned is an error.
+    """
+
+
+@dataclass(frozen=True)
+class Unknown(_Unknown):
+    """An algebraic unknown of a component: fixed by its residuals (``s.residual``), by the node
+    equations of its ports (a source's current), or by an assignment. ``start`` guesses it for
+    the consistent initialisation.
+    """

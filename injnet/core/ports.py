@@ -1,7 +1,7 @@
-"""Physical domains and their connectors: the sign conventions of injnet, written once.
+"""Connectors and the sign conventions of injnet, written once.
 
 Every connection set (node) makes the across variables of its ports equal and the through
-variables sum to zero.
+variables sum to zero (or feed the node's storage, see ``injnet.core.domains``).
 
 Sign convention, for every domain: a positive through variable flows *into the component* at
 that port.
@@ -11,7 +11,8 @@ that port.
 - mechanical (translational, along one global axis ``x``): across ``x`` [m] position and
   ``v`` [m/s] velocity, both positive in +x; through ``F`` [N], the force the node exerts on the
   component in +x. A mass therefore obeys ``m dv/dt = F`` at its flange; a component that pushes
-  its node in +x with force f has ``F = -f`` at that port (action and reaction).
+  its node in +x with force f has ``F = -f`` at that port (action and reaction). ``v`` is always
+  dx/dt: a component that imposes a motion gives ``x`` only.
 - electrical: across ``V`` [V] potential; through ``i`` [A] current into the component.
 - magnetic: across ``V_m`` [A] magnetic potential; through ``Phi`` [Wb] flux into the
   component. A flux tube obeys V_m,p - V_m,n = R_m Phi with Phi entering at p.
@@ -23,47 +24,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .domains import DOMAINS, ELECTRICAL, HYDRAULIC, MAGNETIC, MECHANICAL, SIGNAL, Domain, Quantity
 
-@dataclass(frozen=True)
-class Quantity:
-    """A port variable: name, SI unit, nominal magnitude (sets its absolute tolerance)."""
-
-    name: str
-    unit: str
-    nominal: float
-    description: str
-
-
-@dataclass(frozen=True)
-class Domain:
-    name: str
-    across: tuple[Quantity, ...]
-    through: Quantity | None
-
-
-HYDRAULIC = Domain(
-    "hydraulic",
-    across=(Quantity("p", "Pa", 1e7, "pressure"),),
-    through=Quantity("mdot", "kg/s", 1e-2, "mass flow into the component"),
-)
-MECHANICAL = Domain(
-    "mechanical",
-    across=(Quantity("x", "m", 1e-4, "position"), Quantity("v", "m/s", 1.0, "velocity")),
-    through=Quantity("F", "N", 1e2, "force of the node on the component, +x"),
-)
-ELECTRICAL = Domain(
-    "electrical",
-    across=(Quantity("V", "V", 10.0, "electric potential"),),
-    through=Quantity("i", "A", 1.0, "current into the component"),
-)
-MAGNETIC = Domain(
-    "magnetic",
-    across=(Quantity("V_m", "A", 100.0, "magnetic potential"),),
-    through=Quantity("Phi", "Wb", 1e-4, "magnetic flux into the component"),
-)
-SIGNAL = Domain("signal", across=(Quantity("u", "1", 1.0, "signal value"),), through=None)
-
-DOMAINS = {d.name: d for d in (HYDRAULIC, MECHANICAL, ELECTRICAL, MAGNETIC, SIGNAL)}
+__all__ = ["DOMAINS", "ELECTRICAL", "HYDRAULIC", "MAGNETIC", "MECHANICAL", "SIGNAL", "Domain",
+           "Flange", "HydraulicPort", "MagneticPort", "Pin", "Port", "Quantity"]
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,10 @@ registry is built once, when this module is imported.
 
 from __future__ import annotations
 
+import functools
+import math
 import re
+import tokenize
 
 import pint
 
@@ -15,10 +18,49 @@ from .errors import CircuitError
 _UREG = pint.UnitRegistry()
 _POWER = re.compile(r"(?<=[A-Za-z])([23])\b")
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+_LONGEST_UNIT = 60  # characters: longer unit texts are refused before pint parses them
+# what pint (and the tokenizer under it) raises on malformed unit texts such as "mm/0", "(mm"
+_PARSE_ERRORS = (pint.errors.PintError, AssertionError, ValueError, TypeError, AttributeError,
+                 ZeroDivisionError, KeyError, RecursionError, OverflowError, IndexError,
+                 tokenize.TokenError, SyntaxError)
+# SI units by dimension, as injnet writes them (anything else: pint's base units)
+_SI_NAMES = ("1", "m", "m^2", "m^3", "s", "kg", "kg/s", "m/s", "Pa", "N", "N/m", "K",
+             "A", "V", "ohm", "F", "H", "T", "Wb", "J", "W", "m^3/s", "kg/m^3", "m^2/s")
 
 
-def _si_unit(unit: str) -> pint.Unit:
+@functools.cache
+def _unit(unit: str) -> pint.Unit:
     return _UREG.Unit("dimensionless" if unit in ("", "1") else unit)
+
+
+@functools.cache
+def _si_by_dimension() -> dict[object, str]:
+    return {_unit(name).dimensionality: name for name in _SI_NAMES}
+
+
+def _quantity(number: float, unit_text: str, value: str) -> pint.Quantity:
+    if len(unit_text) > _LONGEST_UNIT:
+        raise CircuitError(f"unit '{unit_text[:20]}...' in a quantity is too long "
+                           f"(at most {_LONGEST_UNIT} characters)")
+    try:
+        quantity = _UREG.Quantity(number, _POWER.sub(r"^\1", unit_text))  # "mm3" -> "mm^3"
+        float(quantity.magnitude)
+        _ = quantity.dimensionality
+    except _PARSE_ERRORS:
+        raise CircuitError(f"unknown unit '{unit_text}' in '{value}' (write e.g. '140 MPa', "
+                           "'0.2 mm', '5 mm^3', '40 degC')") from None
+    return quantity
+
+
+def _parse(value: str) -> tuple[float, str]:
+    match = _NUMBER.match(value)
+    if not match:
+        raise CircuitError(f"'{value[:40]}' is not a quantity: write a number then a unit, "
+                           "e.g. '140 MPa'")
+    number = float(match.group(1))
+    if not math.isfinite(number):
+        raise CircuitError(f"'{value[:40]}' is not a finite number")
+    return number, match.group(2)
 
 
 def to_si(value: object, unit: str) -> float:
@@ -29,26 +71,45 @@ def to_si(value: object, unit: str) -> float:
     """
     if isinstance(value, bool):
         raise CircuitError(f"expected a number in {unit or '1'}, got {value!r}")
-    if isinstance(value, (int, float)):
+    if isinstance(value, int):
+        if abs(value) > 1e308:
+            raise CircuitError(f"the number {str(value)[:20]}... is too large")
         return float(value)
+    if isinstance(value, float):
+        return value
     if not isinstance(value, str):
-        raise CircuitError(f"expected a number or a quantity string in {unit or '1'}, got {value!r}")
-    match = _NUMBER.match(value)
-    if not match:
-        raise CircuitError(f"'{value}' is not a quantity: write a number then a unit, e.g. '140 MPa'")
-    number, unit_text = float(match.group(1)), match.group(2)
+        raise CircuitError(f"expected a number or a quantity string in {unit or '1'}, "
+                           f"got {str(value)[:40]!r}")
+    number, unit_text = _parse(value)
     if not unit_text:
         return number
-    unit_text = _POWER.sub(r"^\1", unit_text)  # "mm3" -> "mm^3", as engineers write it
-    target = _si_unit(unit)
-    try:
-        quantity = _UREG.Quantity(number, unit_text)
-    except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, AssertionError,
-            ValueError, TypeError, AttributeError) as err:
-        raise CircuitError(f"unknown unit '{unit_text}' in '{value}'") from err
+    quantity = _quantity(number, unit_text, value)
+    target = _unit(unit)
     if quantity.dimensionality != target.dimensionality:
-        raise CircuitError(
-            f"'{value}' has dimension {quantity.dimensionality}, expected {unit or '1'} "
-            f"({target.dimensionality})"
-        )
-    return float(quantity.to(target).magnitude)
+        raise CircuitError(f"'{value}' has dimension {quantity.dimensionality}, expected "
+                           f"{unit or '1'} ({target.dimensionality})")
+    result = float(quantity.to(target).magnitude)
+    if not math.isfinite(result):
+        raise CircuitError(f"'{value}' is out of the range of floating-point numbers")
+    return result
+
+
+def si_unit_of(value: object) -> str:
+    """The SI unit (as injnet writes it) of a number or "number unit" string: "1" for a bare
+    number, "m" for "140 um", "Pa" for "140 MPa"."""
+    if not isinstance(value, str):
+        return "1"
+    number, unit_text = _parse(value)
+    if not unit_text:
+        return "1"
+    dimension = _quantity(number, unit_text, value).dimensionality
+    found = _si_by_dimension().get(dimension)
+    if found is not None:
+        return found
+    base = _UREG.Quantity(1, _POWER.sub(r"^\1", unit_text)).to_base_units().units
+    return f"{base:~}"
+
+
+def same_dimension(unit_a: str, unit_b: str) -> bool:
+    """Whether two SI unit strings measure the same quantity ("N*s/m" and "kg/s" do)."""
+    return _unit(unit_a).dimensionality == _unit(unit_b).dimensionality

@@ -1,173 +1,547 @@
-"""Read a circuit from YAML (safe loading only), with file:line in every error.
+"""Read a circuit from YAML, with subcircuits flattened and file:line in every error.
 
 Format::
 
     circuit: control_volume
     fluid: {model: iso4113, temperature: 40 degC}
+    parameters: {p_rail: 140 MPa}          # the circuit's own parameters, used as "@p_rail"
     components:
-      rail: {type: pressure_source, p: 140 MPa}
+      rail: {type: pressure_source, p: "@p_rail"}
+      noz:  {type: subcircuit, file: parts/nozzle.yaml, d_hole: 120 um}
       ...
     connections:
       - [rail.port, z.a]
-      - [z.b, cv.port, a.a]      # one node: every listed port joined
+      - [z.b, cv.port, noz.inlet]  # one node: every listed port joined
     simulation: {t_end: 5 ms, dt: 10 us, rtol: 1e-6}
+
+A subcircuit file declares what it exposes (``ports: {inlet: sac.port}``) and the
+parameters it takes (``parameters: {d_hole: 140 um}``, defaults; or the long form
+``{d_hole: {default: 140 um, description: ..., min: 0}}``). Its file is found relative to the
+including file, or by name among the shipped models (``parts/nozzle.yaml``, ``nozzle``).
+Flattened, its components are named by path (``noz.holes``), its parameters are ``noz.d_hole``;
+only the top file's ``simulation`` applies, and the fluid is declared once (a subcircuit may
+repeat the same fluid, not another one).
 """
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from ..core.circuit import Circuit
+from ..core.circuit import Circuit, Subcircuit
+from ..core.component import component_type
+from ..core.declarations import Parameter, Ref, Table
 from ..core.errors import CircuitError, InjnetError, suggest
 from ..core.fluid import make_fluid
 from ..core.report import check_roles
-from ..core.units import to_si
+from ..core.units import same_dimension, si_unit_of, to_si
+from .yaml_reader import Seq, line_of, load_yaml, read_text
 
 _TOP = {"circuit": "name of the circuit", "description": "free text",
         "fluid": "the working fluid", "components": "the components by name",
         "connections": "lists of ports joined into one node", "simulation": "run settings",
-        "report": "what the results mean: roles of components for summaries"}
+        "report": "what the results mean: roles of components for summaries",
+        "parameters": "parameters of this circuit, used inside as \"@name\"",
+        "ports": "ports a subcircuit exposes: name -> component.port"}
 SIMULATION_KEYS = {"t_end": "s", "dt": "s", "rtol": "1", "max_step": "s", "initialize": ""}
+SUBCIRCUIT = "subcircuit"
+MAX_DEPTH = 16
+_LONG_FORM = {"default", "unit", "description", "min", "max"}
 
 
-class _Map(dict):
-    """A YAML mapping that remembers the line of each key."""
-
-    line: int = 0
-    lines: dict[str, int]
+def shipped_models() -> Path:
+    """The folder of the models that ship with injnet (installed as ``injnet.models``)."""
+    return Path(str(resources.files("injnet.models")))
 
 
-class _Seq(list):
-    line: int = 0
+def find_circuit_file(name: str | Path, relative_to: Path | None = None) -> Path:
+    """A circuit file: as given (relative to ``relative_to`` when that is set), else a
+    shipped model by name ("solenoid_injector", "parts/nozzle.yaml")."""
+    path = Path(name)
+    base = relative_to if relative_to is not None else Path.cwd()
+    candidates = [path if path.is_absolute() else base / path]
+    if not path.is_absolute():
+        shipped = shipped_models()
+        for stem in (path, path.with_suffix(".yaml") if path.suffix != ".yaml" else path):
+            candidates += [shipped / stem, shipped / "parts" / stem]
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate
+    return candidates[0]
 
 
-class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # C parser where available
-    pass
+def load_circuit(path: str | Path) -> Circuit:
+    """Read a circuit file (or a shipped model by name). Errors name the file and line."""
+    found = find_circuit_file(path)
+    return parse_circuit(read_text(found), str(path) if Path(path).exists() else str(found),
+                         directory=found.parent, file=found)
 
 
-def _mapping(loader: _Loader, node: yaml.MappingNode) -> _Map:
-    result = _Map()
-    result.line = node.start_mark.line + 1
-    result.lines = {}
-    for key_node, value_node in node.value:
-        key = loader.construct_object(key_node, deep=True)
-        if key in result:
-            raise CircuitError(f"key '{key}' appears twice", f"line {key_node.start_mark.line + 1}")
-        result[key] = loader.construct_object(value_node, deep=True)
-        result.lines[str(key)] = key_node.start_mark.line + 1
-    return result
-
-
-def _sequence(loader: _Loader, node: yaml.SequenceNode) -> _Seq:
-    result = _Seq(loader.construct_object(child, deep=True) for child in node.value)
-    result.line = node.start_mark.line + 1
-    return result
-
-
-_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
-_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _sequence)
-
-
-def _line_of(data: Any, key: str, default: int) -> int:
-    return getattr(data, "lines", {}).get(key, default)
-
-
-def parse_circuit(text: str, source: str = "<string>") -> Circuit:
+def parse_circuit(text: str, source: str = "<string>", directory: Path | None = None,
+                  file: Path | None = None) -> Circuit:
     """Build a Circuit from YAML text; errors read "source:line: ..."."""
-    try:
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506  (a SafeLoader: no object tags)
-    except yaml.MarkedYAMLError as err:
-        mark = err.problem_mark or err.context_mark
-        line = f":{mark.line + 1}" if mark else ""
-        raise CircuitError(f"YAML syntax error: {err.problem or err.context}",
-                           f"{source}{line}") from None
-    except CircuitError as err:
-        raise CircuitError(err.message, f"{source}:{(err.where or '').split()[-1]}") from None
-    except yaml.YAMLError as err:
-        raise CircuitError(f"YAML error: {err}", source) from None
-
-    def at(line: int) -> str:
-        return f"{source}:{line}"
-
-    if not isinstance(data, dict):
-        raise CircuitError("a circuit file is a mapping with 'components' and 'connections'",
-                           at(getattr(data, "line", 1)))
-    for key in data:
-        if key not in _TOP:
-            raise CircuitError(f"unknown top-level key '{key}'{suggest(str(key), _TOP)}",
-                               at(_line_of(data, key, 1)))
-    for key in ("components", "connections"):
-        if key not in data:
-            raise CircuitError(f"missing top-level key '{key}' ({_TOP[key]})", at(1))
-    circuit = Circuit(str(data.get("circuit", Path(source).stem)), source=source)
+    data = _document(text, source)
+    circuit = Circuit(str(data.get("circuit", Path(source).stem)), source=source, text=text)
     try:
         circuit.fluid = _fluid(data.get("fluid", {"model": "iso4113"}))
     except InjnetError as err:
-        raise CircuitError(err.message, at(_line_of(data, "fluid", 1))) from None
+        raise CircuitError(err.message, f"{source}:{line_of(data, 'fluid', 1)}") from None
+    flat = _Flattener(circuit)
+    origin = _File(source, directory or Path.cwd(), file.resolve() if file else None, data, None)
+    flat.instantiate(origin, "", {}, chain=())
+    flat.build()
+    _simulation(circuit, data, source)
+    return circuit
 
-    components = data["components"]
-    if not isinstance(components, dict) or not components:
-        raise CircuitError("'components' must map names to {type: ..., parameters}",
-                           at(_line_of(data, "components", 1)))
-    for name, spec in components.items():
-        line = _line_of(components, name, components.line)
-        if not isinstance(spec, dict) or "type" not in spec:
-            raise CircuitError(f"component '{name}' needs a mapping with a 'type'", at(line))
-        params = {k: v for k, v in spec.items() if k != "type"}
+
+@dataclass
+class _File:
+    """A parsed circuit file, and where it was included from (None at the top)."""
+
+    source: str
+    directory: Path
+    path: Path | None
+    data: Any
+    included_at: str | None
+
+    def at(self, line: int) -> str:
+        here = f"{self.source}:{line}"
+        return here if self.included_at is None else f"{self.included_at} ({here})"
+
+
+@dataclass
+class _Entry:
+    """A parameter value waiting to be resolved: a component's or a (sub)circuit's."""
+
+    key: str
+    decl: Parameter | None  # None: a (sub)circuit parameter whose unit comes from its target
+    raw: object
+    scope: str  # where a reference in ``raw`` is looked up
+    where: str
+    description: str = ""
+
+
+@dataclass
+class _Component:
+    name: str
+    type_name: str
+    raw: dict[str, object]
+    scope: str
+    where: str
+    lines: dict[str, str] = field(default_factory=dict)
+
+
+class _Flattener:
+    """Collects the components of a file and of its subcircuits, then builds them in order
+    with every reference resolved (a reference may name a parameter written later)."""
+
+    def __init__(self, circuit: Circuit) -> None:
+        self.circuit = circuit
+        self.params: list[_Entry] = []
+        self.components: list[_Component] = []
+        self.connections: list[tuple[tuple[str, ...], str]] = []
+        self.reports: list[tuple[str, Any, str]] = []
+
+    # --- phase 1: collect ------------------------------------------------------------------
+    def instantiate(self, file: _File, path: str, given: dict[str, tuple[object, str, str]],
+                    chain: tuple[Path, ...]) -> dict[str, str]:
+        """Collect ``file`` as the instance ``path`` with parameter values ``given``
+        {name: (raw, scope of its references, where)}; returns its exposed ports
+        {name: flattened "component.port"}."""
+        data, prefix = file.data, f"{path}." if path else ""
+        for key in data:
+            if key not in _TOP:
+                raise CircuitError(f"unknown top-level key '{key}'{suggest(str(key), _TOP)}",
+                                   file.at(line_of(data, key, 1)))
+        if path and "fluid" in data:
+            self._same_fluid(data["fluid"], file, path)
+        declared = self._parameters(file, prefix, given)
+        components = data.get("components")
+        if not isinstance(components, dict) or not components:
+            raise CircuitError("'components' must map names to {type: ..., parameters}" if
+                               "components" in data else "missing top-level key 'components' "
+                               "(the components by name)", file.at(line_of(data, "components", 1)))
+        children: dict[str, dict[str, str]] = {}
+        for name, spec in components.items():
+            line = line_of(components, name, getattr(components, "line", 1))
+            where = file.at(line)
+            if not name.isidentifier():
+                raise CircuitError(f"component name '{name}' must be an identifier (letters, "
+                                   "digits, _)", where)
+            if not isinstance(spec, dict) or "type" not in spec:
+                raise CircuitError(f"component '{name}' needs a mapping with a 'type'", where)
+            type_name = spec["type"]
+            if not isinstance(type_name, str):
+                raise CircuitError(f"component '{name}': 'type' is a type name, got "
+                                   f"{str(type_name)[:40]!r}", where)
+            raw = {k: v for k, v in spec.items() if k != "type"}
+            if type_name == SUBCIRCUIT:
+                children[name] = self._include(file, prefix + name, raw, where, line, chain, spec)
+            else:
+                lines = {k: file.at(line_of(spec, k, line)) for k in raw}
+                self.components.append(_Component(prefix + name, type_name, raw, path, where, lines))
+        self._connections(file, prefix, children)
+        if data.get("report"):
+            self.reports.append((path, data["report"], file.at(line_of(data, "report", 1))))
+        ports = self._ports(file, prefix, children)
+        if path:
+            self.circuit.subcircuits[path] = Subcircuit(
+                path, file.source, str(data.get("circuit", Path(file.source).stem)), ports,
+                [prefix + k for k in declared], file.included_at)
+        return ports
+
+    def _parameters(self, file: _File, prefix: str, given: dict[str, tuple[object, str, str]]
+                    ) -> list[str]:
+        data = file.data
+        declared = data.get("parameters") or {}
+        if not isinstance(declared, dict):
+            raise CircuitError("'parameters' maps names to default values, e.g. "
+                               "{d_hole: 140 um}", file.at(line_of(data, "parameters", 1)))
+        for name in given:
+            if name not in declared:
+                _, _, where = given[name]
+                raise CircuitError(f"the subcircuit has no parameter '{name}'"
+                                   f"{suggest(name, declared)}; its parameters: "
+                                   f"{', '.join(declared) or 'none'}", where)
+        scope = prefix[:-1]
+        for name, spec in declared.items():
+            where = file.at(line_of(declared, name, getattr(declared, "line", 1)))
+            if not name.isidentifier():
+                raise CircuitError(f"parameter name '{name}' must be an identifier", where)
+            decl, default = _parameter_declaration(name, spec, where)
+            if name in given:
+                raw, ref_scope, given_where = given[name]
+            elif default is not None:
+                raw, ref_scope, given_where = default, scope, where
+            else:
+                raise CircuitError(f"the subcircuit needs its parameter '{name}' "
+                                   f"({decl.description if decl else 'no default'})",
+                                   given.get(name, (None, None, file.included_at or where))[2])
+            self.params.append(_Entry(prefix + name, decl, raw, ref_scope, given_where,
+                                      decl.description if decl else ""))
+        return list(declared)
+
+    def _include(self, file: _File, path: str, raw: dict[str, object], where: str, line: int,
+                 chain: tuple[Path, ...], spec: Any) -> dict[str, str]:
+        name = raw.pop("file", None)
+        if not isinstance(name, str):
+            raise CircuitError(f"subcircuit '{path}' needs 'file: <circuit file>'", where)
+        found = find_circuit_file(name, file.directory)
+        if not found.is_file():
+            raise CircuitError(f"subcircuit file '{name}' not found (relative to "
+                               f"{file.directory}, or among the shipped models)", where)
+        resolved = found.resolve()
+        ancestors = (*chain, file.path) if file.path else chain
+        if resolved in ancestors:
+            names = " -> ".join(p.name for p in (*ancestors, resolved))
+            raise CircuitError(f"subcircuit include cycle: {names}", where)
+        if len(ancestors) >= MAX_DEPTH:
+            raise CircuitError(f"subcircuits nested deeper than {MAX_DEPTH} levels", where)
         try:
-            circuit.add(str(name), str(spec["type"]), **params)
+            text = read_text(found)
+        except CircuitError as err:
+            raise CircuitError(f"{err.where}: {err.message}", where) from None
+        child = _File(str(found), found.parent, resolved,
+                      _document(text, str(found), where), f"{where}: in subcircuit '{path}'")
+        given = {k: (v, file_scope(path), file.at(line_of(spec, k, line))) for k, v in raw.items()}
+        return self.instantiate(child, path, given, ancestors)
+
+    def _connections(self, file: _File, prefix: str, children: dict[str, dict[str, str]]) -> None:
+        data = file.data
+        connections = data.get("connections", Seq() if file.included_at else None)
+        if connections is None:
+            raise CircuitError("missing top-level key 'connections' (lists of ports joined "
+                               "into one node)", file.at(1))
+        if not isinstance(connections, list):
+            raise CircuitError("'connections' is a list of port lists, e.g. - [rail.port, z.a]",
+                               file.at(line_of(data, "connections", 1)))
+        for k, entry in enumerate(connections):
+            where = file.at(getattr(entry, "line", getattr(connections, "line", 1) + k))
+            if not isinstance(entry, list) or not all(isinstance(p, str) for p in entry):
+                raise CircuitError("each connection is a list of ports 'component.port'", where)
+            if len(entry) < 2:
+                raise CircuitError(f"a connection joins at least two ports, got {list(entry)}",
+                                   where)
+            ports = tuple(self._port(text, prefix, children, where) for text in entry)
+            self.connections.append((ports, where))
+
+    @staticmethod
+    def _port(text: str, prefix: str, children: dict[str, dict[str, str]], where: str) -> str:
+        comp, _, port = text.rpartition(".")
+        if comp in children:
+            if port not in children[comp]:
+                raise CircuitError(f"subcircuit '{prefix}{comp}' exposes no port '{port}'"
+                                   f"{suggest(port, children[comp])}; ports: "
+                                   f"{', '.join(children[comp]) or 'none'}", where)
+            return children[comp][port]
+        return prefix + text
+
+    def _ports(self, file: _File, prefix: str, children: dict[str, dict[str, str]]
+               ) -> dict[str, str]:
+        data = file.data
+        declared = data.get("ports") or {}
+        if not isinstance(declared, dict):
+            raise CircuitError("'ports' maps exposed names to component.port, e.g. "
+                               "{inlet: sac.port}", file.at(line_of(data, "ports", 1)))
+        mine = {c.name[len(prefix):]: c for c in self.components if c.name.startswith(prefix)}
+        out = {}
+        for name, target in declared.items():
+            where = file.at(line_of(declared, name, getattr(declared, "line", 1)))
+            if not isinstance(target, str) or "." not in target:
+                raise CircuitError(f"port '{name}' must name a component's port, e.g. sac.port",
+                                   where)
+            comp, _, port = target.rpartition(".")
+            if comp not in children:
+                if comp not in mine:
+                    raise CircuitError(f"port '{name}' names unknown component '{comp}'"
+                                       f"{suggest(comp, [*mine, *children])}", where)
+                ports = component_type(mine[comp].type_name).ports
+                if port not in ports:
+                    raise CircuitError(f"port '{name}': component '{comp}' "
+                                       f"({mine[comp].type_name}) has no port '{port}'"
+                                       f"{suggest(port, ports)}", where)
+            out[name] = self._port(target, prefix, children, where)
+        return out
+
+    def _same_fluid(self, spec: Any, file: _File, path: str) -> None:
+        where = file.at(line_of(file.data, "fluid", 1))
+        try:
+            fluid = _fluid(spec)
         except InjnetError as err:
-            bad = _param_named(err.message)
-            message = f"{err.where}: {err.message}" if err.where else err.message
-            raise CircuitError(message, at(_line_of(spec, bad, line) if bad else line)) from None
-        circuit.where[f"components.{name}"] = at(line)
+            raise CircuitError(err.message, where) from None
+        mine = self.circuit.fluid
+        if fluid.model_name != mine.model_name or fluid.values != mine.values:
+            raise CircuitError(f"subcircuit '{path}' declares another fluid ({fluid.model_name}) "
+                               f"than the circuit ({mine.model_name}): the fluid is declared "
+                               "once per circuit; remove it from the subcircuit", where)
 
-    connections = data["connections"]
-    if not isinstance(connections, list):
-        raise CircuitError("'connections' is a list of port lists, e.g. - [rail.port, z.a]",
-                           at(_line_of(data, "connections", 1)))
-    for k, entry in enumerate(connections):
-        line = getattr(entry, "line", connections.line + k)
-        if not isinstance(entry, list) or not all(isinstance(p, str) for p in entry):
-            raise CircuitError("each connection is a list of ports 'component.port'", at(line))
-        try:
-            circuit.connect(*entry)
-        except InjnetError as err:
-            raise CircuitError(err.message, at(line)) from None
-        circuit.where[f"connections.{len(circuit.connections) - 1}"] = at(line)
+    # --- phase 2: resolve and build --------------------------------------------------------
+    def build(self) -> None:
+        circuit = self.circuit
+        entries: dict[str, _Entry] = {e.key: e for e in self.params}
+        for comp in self.components:
+            try:
+                cls = component_type(comp.type_name)
+            except CircuitError as err:
+                raise CircuitError(f"component '{comp.name.rpartition('.')[2]}': {err.message}",
+                                   comp.where) from None
+            for key, raw in comp.raw.items():
+                if key in cls.parameters:
+                    entries[f"{comp.name}.{key}"] = _Entry(f"{comp.name}.{key}",
+                                                           cls.parameters[key], raw, comp.scope,
+                                                           comp.lines.get(key, comp.where))
+            for key, decl in cls.parameters.items():
+                if key not in comp.raw and decl.default is not None:
+                    entries.setdefault(f"{comp.name}.{key}", _Entry(
+                        f"{comp.name}.{key}", decl, float(decl.default), comp.scope, comp.where))
+        resolver = _Resolver(entries, circuit)
+        for entry in self.params:
+            value, link = resolver.value(entry.key)
+            decl = resolver.declaration(entry.key)
+            try:
+                circuit.add_parameter(entry.key, decl, float(value), link,  # type: ignore[arg-type]
+                                      entry.where)
+            except InjnetError as err:
+                raise CircuitError(f"parameter '{entry.key}': {err.message}", entry.where) from None
+        for comp in self.components:
+            values: dict[str, object] = {}
+            links: dict[str, str] = {}
+            for key, raw in comp.raw.items():
+                full = f"{comp.name}.{key}"
+                if full in entries and _reference(entries[full].raw):
+                    values[key], link = resolver.value(full)
+                    if link is not None:
+                        links[key] = link
+                else:
+                    values[key] = raw
+            try:
+                circuit.add_component(comp.name, comp.type_name, values, links)
+            except InjnetError as err:
+                bad = _param_named(err.message)
+                where = comp.lines.get(bad, comp.where) if bad else comp.where
+                message = err.message if err.where is None else f"{err.where}: {err.message}"
+                raise CircuitError(message, where) from None
+            circuit.where[f"components.{comp.name}"] = comp.where
+        for ports, where in self.connections:
+            circuit.connect(*ports)
+            circuit.where[f"connections.{len(circuit.connections) - 1}"] = where
+        for path, report, where in self.reports:
+            try:
+                kinds = {str(k): dict(v) for k, v in report.items()}
+                prefix = f"{path}." if path else ""
+                circuit.reports[path] = {
+                    kind: {role: ([prefix + n for n in names] if isinstance(names, list)
+                                  else prefix + str(names)) for role, names in roles.items()}
+                    for kind, roles in kinds.items()}
+                check_roles(circuit, path)
+            except (InjnetError, TypeError, ValueError, AttributeError) as err:
+                message = err.message if isinstance(err, InjnetError) else str(err)
+                raise CircuitError(f"report: {message}", where) from None
 
-    report = data.get("report") or {}
-    if report:
-        try:
-            circuit.report = {k: dict(v) for k, v in report.items()}
-            check_roles(circuit)
-        except (InjnetError, TypeError, ValueError, AttributeError) as err:
-            message = err.message if isinstance(err, InjnetError) else str(err)
-            raise CircuitError(f"report: {message}", at(_line_of(data, "report", 1))) from None
 
+def file_scope(path: str) -> str:
+    """The scope in which the values given to a subcircuit instance are resolved: that of the
+    file that includes it."""
+    return path.rpartition(".")[0]
+
+
+class _Resolver:
+    """Values of parameter entries with references followed (memoised, cycles named)."""
+
+    def __init__(self, entries: dict[str, _Entry], circuit: Circuit) -> None:
+        self.entries, self.circuit = entries, circuit
+        self.done: dict[str, tuple[object, str | None]] = {}
+        self.units: dict[str, str] = {}
+        self.active: list[str] = []
+
+    def declaration(self, key: str) -> Parameter:
+        entry = self.entries[key]
+        if entry.decl is not None:
+            return entry.decl
+        self.value(key)
+        return Parameter(self.units[key], entry.description or "subcircuit parameter")
+
+    def _unit(self, key: str) -> str:
+        entry = self.entries.get(key)
+        if entry is not None and entry.decl is not None:
+            return entry.decl.unit
+        if key.startswith("fluid."):
+            return self.circuit.fluid.parameters[key[6:]].unit
+        self.value(key)
+        return self.units[key]
+
+    def value(self, key: str) -> tuple[object, str | None]:
+        """(SI value or raw value, the root key it follows or None)."""
+        if key in self.done:
+            return self.done[key]
+        entry = self.entries[key]
+        if key in self.active:
+            cycle = " -> ".join([*self.active[self.active.index(key):], key])
+            raise CircuitError(f"parameters follow each other in a cycle: {cycle}", entry.where)
+        ref = _reference(entry.raw)
+        if ref is None:
+            if entry.decl is None:
+                raise CircuitError(f"parameter '{key}': its value is not a number", entry.where)
+            result: tuple[object, str | None] = (_si(entry.raw, entry.decl, key, entry.where), None)
+            self.units[key] = entry.decl.unit
+        else:
+            self.active.append(key)
+            target = self._target(ref.target, entry)
+            unit = self._unit(target)
+            if entry.decl is not None and not same_dimension(unit, entry.decl.unit):
+                raise CircuitError(f"parameter '{key}': @{ref.target} is in {unit}, expected "
+                                   f"{entry.decl.unit}", entry.where)
+            if entry.decl is not None and entry.decl.curve:
+                raise CircuitError(f"parameter '{key}': a curve takes a table, not a "
+                                   "reference", entry.where)
+            if target.startswith("fluid."):
+                raise CircuitError(f"parameter '{key}': @{ref.target}: fluid parameters cannot "
+                                   "be followed (give the value)", entry.where)
+            converted, link = self.value(target)
+            if isinstance(converted, Table):
+                raise CircuitError(f"parameter '{key}': @{ref.target} is a table; a reference "
+                                   "follows a plain number", entry.where)
+            result = (converted, link or target)
+            self.units[key] = unit
+            self.active.pop()
+        self.done[key] = result
+        return result
+
+    def _target(self, target: str, entry: _Entry) -> str:
+        key = f"{entry.scope}.{target}" if entry.scope else target
+        if key in self.entries:
+            return key
+        scoped = [k[len(entry.scope) + 1:] if entry.scope else k for k in self.entries
+                  if not entry.scope or k.startswith(entry.scope + ".")]
+        raise CircuitError(f"reference @{target} names no parameter{suggest(target, scoped)} "
+                           "(write @component.parameter, or @name for a parameter of the "
+                           "enclosing circuit)", entry.where)
+
+
+def _reference(raw: object) -> Ref | None:
+    if isinstance(raw, Ref):
+        return raw
+    if isinstance(raw, str) and raw.strip().startswith("@"):
+        return Ref.parse(raw)
+    return None
+
+
+def _si(raw: object, decl: Parameter, key: str, where: str) -> object:
+    try:
+        return decl.convert(raw)
+    except InjnetError as err:
+        raise CircuitError(f"parameter '{key}': {err.message}", where) from None
+
+
+def _parameter_declaration(name: str, spec: Any, where: str) -> tuple[Parameter | None, object]:
+    """The declaration of a (sub)circuit parameter and its default (None: required)."""
+    long = isinstance(spec, dict)
+    if long:
+        unknown = set(spec) - _LONG_FORM
+        if unknown:
+            raise CircuitError(f"parameter '{name}': unknown key(s) {', '.join(sorted(unknown))}"
+                               f"; the long form takes {', '.join(sorted(_LONG_FORM))}", where)
+        default = spec.get("default")
+        unit = spec.get("unit")
+        description = str(spec.get("description", f"parameter {name}"))
+    else:
+        default, unit, description = spec, None, f"parameter {name}"
+    if isinstance(default, (list, dict)) or isinstance(default, bool):
+        raise CircuitError(f"parameter '{name}': a subcircuit parameter is a number or a "
+                           f"quantity, got {str(default)[:40]!r}", where)
+    try:
+        if unit is None:
+            if default is None:
+                raise CircuitError(f"parameter '{name}' needs a default or a unit")
+            if _reference(default) is not None:
+                return None, default  # the unit of what it follows
+            unit = si_unit_of(default)
+        else:
+            to_si(f"1 {unit}" if unit not in ("", "1") else 1.0, unit)
+            unit = si_unit_of(f"1 {unit}") if unit not in ("", "1") else "1"
+        bounds = {k: to_si(spec[k], unit) for k in ("min", "max") if long and k in spec}
+        decl = Parameter(unit, description, **bounds)
+    except InjnetError as err:
+        raise CircuitError(f"parameter '{name}': {err.message}", where) from None
+    return dataclasses.replace(decl, name=name), default
+
+
+def _document(text: str, source: str, included_at: str | None = None) -> Any:
+    try:
+        data = load_yaml(text, source)
+    except CircuitError as err:
+        if included_at is None:
+            raise
+        raise CircuitError(err.message, f"{included_at}: in {err.where}") from None
+    if not isinstance(data, dict):
+        raise CircuitError("a circuit file is a mapping with 'components' and 'connections'",
+                           f"{source}:{getattr(data, 'line', 1)}")
+    return data
+
+
+def _simulation(circuit: Circuit, data: Any, source: str) -> None:
     simulation = data.get("simulation") or {}
     if not isinstance(simulation, dict):
         raise CircuitError("'simulation' is a mapping, e.g. {t_end: 5 ms}",
-                           at(_line_of(data, "simulation", 1)))
+                           f"{source}:{line_of(data, 'simulation', 1)}")
     for key, value in simulation.items():
-        line = _line_of(simulation, key, simulation.line)
+        at = f"{source}:{line_of(simulation, key, getattr(simulation, 'line', 1))}"
         if key not in SIMULATION_KEYS:
-            raise CircuitError(f"unknown simulation setting '{key}'{suggest(str(key), SIMULATION_KEYS)}",
-                               at(line))
+            raise CircuitError(f"unknown simulation setting '{key}'"
+                               f"{suggest(str(key), SIMULATION_KEYS)}", at)
         if key == "initialize":
             if value not in ("given", "static"):
                 raise CircuitError(f"simulation.initialize is 'given' (masses start at x0) or "
-                                   f"'static' (at rest in equilibrium), got {value!r}", at(line))
+                                   f"'static' (at rest in equilibrium), got {value!r}", at)
             circuit.settings[key] = value
             continue
         try:
             circuit.settings[key] = to_si(value, SIMULATION_KEYS[key])
         except InjnetError as err:
-            raise CircuitError(f"simulation.{key}: {err.message}", at(line)) from None
-    return circuit
+            raise CircuitError(f"simulation.{key}: {err.message}", at) from None
 
 
 def _param_named(message: str) -> str | None:
@@ -183,14 +557,9 @@ def _fluid(spec: Any):
         return make_fluid(spec)
     if not isinstance(spec, dict) or "model" not in spec:
         raise CircuitError("fluid is {model: iso4113 | constant, ...parameters}")
-    return make_fluid(str(spec["model"]), **{k: v for k, v in spec.items() if k != "model"})
-
-
-def load_circuit(path: str | Path) -> Circuit:
-    """Read a circuit file. Errors name the file and line."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as err:
-        raise CircuitError(f"cannot read circuit file: {err.strerror}", str(path)) from None
-    return parse_circuit(text, str(path))
+    values = {k: v for k, v in spec.items() if k != "model"}
+    for key, value in values.items():
+        if isinstance(value, str) and value.strip().startswith("@"):
+            raise CircuitError(f"fluid parameter '{key}': fluid parameters take values, not "
+                               "references")
+    return make_fluid(str(spec["model"]), **values)

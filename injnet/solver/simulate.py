@@ -6,7 +6,9 @@ of its Jacobian row at the start: an injector mixes pressures of 1e8 Pa, masses 
 and lifts of 1e-5 m, and unscaled Newton matrices of such a system are too ill-conditioned
 to solve. One rtol then serves every variable (absolute tolerance rtol in scaled units).
 Time tables and drive commands have corners; the integration restarts at each one (a
-breakpoint) instead of stepping across the kink. A segment that fails is tried again at a
+breakpoint) instead of stepping across the kink, and every segment is integrated with the
+segment time ``t_seg`` (its middle) as a parameter, so that each input is one smooth piece
+over the segment, ends included. A segment that fails is tried again at a
 tenth, then a hundredth of the tolerance (``stats["retries"]`` counts the segments that
 needed it) before the failure is reported.
 """
@@ -51,9 +53,11 @@ class Simulator:
         else:
             x, ode, x0, nominal = ca.SX.sym("static"), ca.SX(0), ca.SX(0), np.ones(1)
         x0_default = np.array(ca.Function("x0", [m.p], [x0])(p0)).ravel()
+        z0_default = np.array(ca.Function("z0", [m.p], [m.z_guess])(p0)).ravel()
         self._xn = np.where(nominal > 0, nominal, np.maximum(np.abs(x0_default), 1e-12))
-        self._zn = np.asarray(m.z_nominal, dtype=float)
+        self._zn = np.where(m.z_nominal > 0, m.z_nominal, np.maximum(np.abs(z0_default), 1e-12))
         nx, nz = x.numel(), m.z.numel()
+        pp = ca.vertcat(m.p, m.t_seg)  # the integrator's parameters: p and the segment time
         xt, zt = ca.SX.sym("xs", nx), ca.SX.sym("zs", nz)
         scale_x, scale_z = ca.DM(self._xn), ca.DM(self._zn)
 
@@ -63,16 +67,16 @@ class Simulator:
         alg = scaled(m.alg)
         if nz:
             # row equilibration: each residual divided by its largest Jacobian entry at start
-            jac = ca.Function("row_jacobian", [xt, zt, m.p, m.t], [ca.jacobian(alg, ca.vertcat(xt, zt))])
-            z0_default = np.array(ca.Function("z0", [m.p], [m.z_guess])(p0)).ravel()
-            rows = np.abs(np.array(jac(x0_default / self._xn, z0_default / self._zn, p0, 0.0)))
+            jac = ca.Function("row_jacobian", [xt, zt, pp, m.t], [ca.jacobian(alg, ca.vertcat(xt, zt))])
+            rows = np.abs(np.array(jac(x0_default / self._xn, z0_default / self._zn,
+                                       np.append(p0, 0.0), 0.0)))
             row_scale = np.max(np.where(np.isfinite(rows), rows, 0), axis=1)
             alg = alg / ca.DM(np.where(row_scale > 0, row_scale, 1.0))
-        self._dae = {"x": xt, "z": zt, "p": m.p, "t": m.t, "ode": scaled(ode) / scale_x,
+        self._dae = {"x": xt, "z": zt, "p": pp, "t": m.t, "ode": scaled(ode) / scale_x,
                      "alg": alg}
         self._x0 = ca.Function("x0", [m.p], [x0 / scale_x])
         self._z0 = ca.Function("z0", [m.p], [m.z_guess / scale_z])
-        self._y = ca.Function("y", [m.t, xt, zt, m.p], [scaled(m.y)])
+        self._y = ca.Function("y", [m.t, xt, zt, pp], [scaled(m.y)])
         self._start_of_x = None if m.start_of_x is None else scaled(m.start_of_x) / scale_x
         self._y_mapped: dict[int, ca.Function] = {}
         self._cache: dict[tuple, ca.Function] = {}
@@ -111,6 +115,7 @@ class Simulator:
             x, z = self._static_start(x, z, p)
         tol = 1e-9 * t_end
         times: list[float] = []
+        segment_times: list[float] = []
         xs: list[np.ndarray] = []
         zs: list[np.ndarray] = []
         started = _time.perf_counter()
@@ -125,8 +130,9 @@ class Simulator:
                                        grid[on_grid][:1] if on_grid.any() else [np.nan]])
             F = self._integrator(t0, seg, rtol, max_step)
             said = io.StringIO()
+            pp = np.append(p, 0.5 * (t0 + t1))
             try:
-                out = _quiet(F, said, x0=x, z0=z, p=p)
+                out = _quiet(F, said, x0=x, z0=z, p=pp)
             except RuntimeError as err:
                 # retries of the segment at a tenth, then a hundredth of the tolerance: the
                 # corrector of a stiff, non-smooth system (contacts, valves closing) often
@@ -134,13 +140,13 @@ class Simulator:
                 for tighter in (rtol / 10, rtol / 100):
                     retry = self._integrator(t0, seg, tighter, max_step)
                     try:
-                        out = _quiet(retry, io.StringIO(), x0=x, z0=z, p=p)
+                        out = _quiet(retry, io.StringIO(), x0=x, z0=z, p=pp)
                         F, retries = retry, retries + 1
                         break
                     except RuntimeError:
                         continue
                 else:
-                    raise self._failure(F, err, said.getvalue(), t0, seg, x, z, p, rtol,
+                    raise self._failure(F, err, said.getvalue(), t0, seg, x, z, pp, rtol,
                                         max_step) from None
             stats = F.stats()
             for key in counts:
@@ -148,6 +154,7 @@ class Simulator:
             xf, zf = np.array(out["xf"]), np.array(out["zf"])
             keep = np.isfinite(reported)
             times += list(reported[keep])
+            segment_times += [pp[-1]] * int(keep.sum())
             xs += list(xf.T[keep])
             zs += list(zf.T[keep])
             x, z = xf[:, -1], zf[:, -1]
@@ -166,7 +173,8 @@ class Simulator:
         if N not in self._y_mapped:
             self._y_mapped[N] = self._y.map(N)
         Y = np.array(self._y_mapped[N](T.reshape(1, -1), X, Z if Z.size else np.zeros((0, N)),
-                                       np.tile(p.reshape(-1, 1), (1, N))))
+                                       np.vstack([np.tile(p.reshape(-1, 1), (1, N)),
+                                                  np.array(segment_times).reshape(1, -1)])))
         finite = np.isfinite(Y)
         if not finite.all():
             first = int(np.argmax(~finite.all(axis=0)))
@@ -194,9 +202,9 @@ class Simulator:
         if not m.mechanical or self._start_of_x is None:
             return x, z
         if "static" not in self._cache:
-            xs, t = self._dae["x"], m.t
-            start = ca.substitute(self._start_of_x, t, ca.SX(0))
-            ode = ca.substitute(self._dae["ode"], t, ca.SX(0))
+            xs, t = self._dae["x"], ca.vertcat(m.t, m.t_seg)  # inputs frozen at t = 0
+            start = ca.substitute(self._start_of_x, t, ca.DM.zeros(2))
+            ode = ca.substitute(self._dae["ode"], t, ca.DM.zeros(2))
             positions = sorted(i for i, _ in m.mechanical)
             velocities = {j for _, j in m.mechanical}
             moving = ca.vertcat(*[xs[i] for i in positions])
@@ -212,7 +220,7 @@ class Simulator:
                 else:
                     rates.append(follow[i])
             dae = {"x": xs, "z": self._dae["z"], "p": m.p, "ode": ca.vertcat(*rates),
-                   "alg": ca.substitute(self._dae["alg"], t, ca.SX(0))}
+                   "alg": ca.substitute(self._dae["alg"], t, ca.DM.zeros(2))}
             self._cache["static"] = ca.integrator(
                 "relax", "idas", dae, 0.0, [0.03],
                 {"reltol": 1e-8, "abstol": 1e-8, "max_num_steps": 20000,

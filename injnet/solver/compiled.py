@@ -1,0 +1,91 @@
+"""A circuit compiled once, simulated for many parameter values (bound late).
+
+    compiled = injnet.compile(circuit)
+    for p in ("80 MPa", "140 MPa"):
+        compiled.simulate(parameters={"rail.p": p})
+
+The compiled object keeps the DAE, its integrators and the circuit it was made from. A run
+with other parameter values rebuilds the components with them (so every check holds for the
+new values) and passes the numbers to the same integrators; a change that alters the
+equations (a time table, an optional parameter, a structural number such as a pipe's cells)
+needs a new compile, and says so.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from ..compiler.dae import Model, compile_circuit
+from ..core.circuit import Circuit
+from ..core.errors import CircuitError
+from ..core.units import to_si
+from .results import Results
+from .simulate import Simulator
+
+#: run settings: SI unit of each (unit strings are accepted wherever a number is)
+RUN_SETTINGS = {"t_end": "s", "dt": "s", "rtol": "1", "max_step": "s"}
+
+
+def run_setting(name: str, value: object) -> float:
+    """A run setting as an SI float ("3 ms" -> 0.003), with a clear error."""
+    try:
+        return to_si(value, RUN_SETTINGS[name])
+    except CircuitError as err:
+        raise CircuitError(f"{name}: {err.message}") from None
+
+
+class CompiledCircuit:
+    """The DAE of a circuit and the integrators built from it."""
+
+    def __init__(self, circuit: Circuit) -> None:
+        self.circuit = circuit
+        self.model: Model = compile_circuit(circuit)
+        self.simulator = Simulator(self.model)
+        self._structure = circuit.structure()
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        """The late-bound parameters by key, with the values compiled in as defaults."""
+        return dict(zip(self.model.p_names, self.model.p_default.tolist()))
+
+    def bind(self, parameters: Mapping[str, object] | None = None) -> Circuit:
+        """The circuit with ``parameters`` {"comp.param": value} applied and checked; a clear
+        error when they change the structure this object was compiled for."""
+        if not parameters:
+            return self.circuit
+        circuit = self.circuit.with_overrides(parameters)
+        if circuit.structure() != self._structure:
+            changed = [k for k in parameters if k not in self.model.p_names]
+            raise CircuitError(
+                f"{', '.join(changed) or 'these values'}: not a late-bound parameter of this "
+                "compiled circuit (a time table, an optional or structural parameter, or one "
+                "that follows another); compile the changed circuit (injnet.compile), or use "
+                "injnet.simulate, which compiles when it must")
+        return circuit
+
+    def simulate(self, t_end: object = None, dt: object = None, rtol: object = None,
+                 max_step: object = None, initialize: str | None = None,
+                 parameters: Mapping[str, object] | None = None) -> Results:
+        """Integrate from 0 to ``t_end`` (default: the circuit's ``simulation:`` settings).
+
+        Times and ``parameters`` take numbers in SI or unit strings ("3 ms", "120 MPa").
+        """
+        return self.run(self.bind(parameters), t_end, dt, rtol, max_step, initialize)
+
+    def run(self, circuit: Circuit, t_end: object = None, dt: object = None, rtol: object = None,
+            max_step: object = None, initialize: str | None = None) -> Results:
+        """Integrate ``circuit``, which must have this object's structure (``bind`` makes one)."""
+        settings = circuit.settings
+
+        def setting(name: str, given: object, default: float | None) -> float | None:
+            value = given if given is not None else settings.get(name, default)
+            return None if value is None else run_setting(name, value)
+
+        end = setting("t_end", t_end, None)
+        if end is None:
+            raise CircuitError("no end time: pass t_end (CLI --t-end) or write "
+                               "simulation: {t_end: ...}")
+        return self.simulator.run(
+            end, dt=setting("dt", dt, None), rtol=setting("rtol", rtol, 1e-6),
+            parameters=circuit.late_bound_values(), max_step=setting("max_step", max_step, 0.0),
+            initialize=str(initialize or settings.get("initialize", "given")))
