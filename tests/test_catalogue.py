@@ -26,6 +26,7 @@ EXAMPLES = {
     "piston": {"D_p": "4 mm"},
     "pipe": {"L": "1 m", "d": "5 mm", "N": 5, "p0": "100 bar"},
     "position_source": {"x": [[0, 0], ["1 ms", "0.1 mm"]]},
+    "eccentric_cam": {"e": "4 mm", "omega": "1000 rpm"},
     "pressure_source": {"p": "10 MPa"},
     "seat_valve": {"d": "1 mm", "cd": 0.7},
     "ball_poppet": {"D_b": "3 mm", "D_S": "1.5 mm", "cd": 0.7},

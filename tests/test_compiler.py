@@ -14,7 +14,7 @@ def test_control_volume_compiles_to_one_algebraic_unknown():
     # node pressure of the chamber (ISO 4113 has no closed-form inverse); every flow and the
     # rail's delivery are eliminated as explicit definitions
     assert model.z_names == ["node[z.b].p"]
-    assert set(model.x_names) == {"z.m", "a.m", "node[z.b].m"}
+    assert set(model.x_names) == {"rail.m", "z.m", "a.m", "node[z.b].m", "tank.m"}
 
 
 def test_constant_fluid_chamber_pressure_is_explicit():
@@ -36,7 +36,7 @@ def test_chamber_directly_on_a_pressure_source_makes_its_mass_dependent():
     connections: [[rail.port, cv.port]]
     """))
     # the node's fluid mass is no state any more: the source's pressure fixes it
-    assert model.x_names == [] and "node[rail.port].m" in model.z_names
+    assert model.x_names == ["rail.m"] and "node[rail.port].m" in model.z_names
     assert len(model.eliminated) == 1 and "node[rail.port].m" in model.eliminated[0]
 
 

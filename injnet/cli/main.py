@@ -232,7 +232,7 @@ def _describe_circuit(name: str) -> bool:
     for port, (target, domain) in exposed.items():
         print(f"  {port:14s} {domain}: {target}")
     print(f"components: {len(circuit.components)}" + (
-        f"; subcircuits:\n" + "\n".join(_hierarchy(circuit)) if circuit.subcircuits else ""))
+        "; subcircuits:\n" + "\n".join(_hierarchy(circuit)) if circuit.subcircuits else ""))
     return True
 
 

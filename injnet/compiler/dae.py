@@ -341,7 +341,7 @@ class _Builder:
                         through: dict[tuple[str, str], ca.SX]) -> None:
         node_of = {r: n for n in nodes for r in n.ports}
         stored: dict[int, list[Stored]] = {}
-        for port, st in self.stored:
+        for _, st in self.stored:
             stored.setdefault(node_of[(st.component, st.port)].index, []).append(st)
         for node in nodes:
             own = stored.get(node.index, [])
@@ -383,11 +383,16 @@ class _Builder:
                                  set(unknowns), self.t)
         demoted = {self.states[k].name() for k in reduction.demoted}
         starts_all = {s.name(): self.state_start[s.name()] for s in self.states}
-        z_list = list(unknowns.values()) + [self.states[k] for k in reduction.demoted]
+        explicit = {s.name() for s, _ in reduction.explicit}
+        z_list = list(unknowns.values()) + [self.states[k] for k in reduction.demoted
+                                            if self.states[k].name() not in explicit]
         states = [s for s in self.states if s.name() not in demoted]
         ode = [f for s, f in zip(self.states, ode) if s.name() not in demoted]
         alg = [e for e, _ in reduction.residuals]
         origins = [o for _, o in reduction.residuals]
+        for symbol, value in reduction.explicit:  # x = x_s(t): given, not solved for
+            ode, alg, y_exprs = ([*ca.substitute(v, [symbol], [value])] if v else []
+                                 for v in (ode, alg, y_exprs))
         check_index_one(alg, origins, z_list, self.hints)
 
         x = _vec(states)

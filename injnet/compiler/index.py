@@ -34,6 +34,9 @@ class Reduction:
     demoted: list[int]
     #: the algebraic equations replacing the constraints, with their origins
     residuals: list[tuple[ca.SX, str]]
+    #: dependent states given explicitly by their equation (x = x_s(t) of an imposed motion),
+    #: in order: substitute them one after the other
+    explicit: list[tuple[ca.SX, ca.SX]]
     #: one line per dependent state, for ``injnet check``
     notes: list[str]
 
@@ -51,11 +54,12 @@ def reduce_index(x: list[ca.SX], f: list[ca.SX], residuals: list[tuple[ca.SX, st
     that replace the constraints (every level of each, the last one with an unknown in it).
     """
     if not x:
-        return Reduction([], list(residuals), [])
+        return Reduction([], list(residuals), explicit=[], notes=[])
     xv, fv = ca.vertcat(*x), ca.vertcat(*f)
     state_names = {s.name() for s in x}
     demoted: dict[int, str] = {}
     out: list[tuple[ca.SX, str]] = []
+    explicit: list[tuple[ca.SX, ca.SX]] = []
     notes: list[str] = []
     for expr, origin in residuals:
         if _has(expr, unknown_names):
@@ -80,11 +84,26 @@ def reduce_index(x: list[ca.SX], f: list[ca.SX], residuals: list[tuple[ca.SX, st
             k = (bringing or candidates)[0]
             demoted[k] = origin
             chain.append(x[k].name())
-            out.append((current, f"{origin}{'' if level == 0 else f' (derivative {level})'}"))
+            solved = _solve_affine(current, x[k])
+            if solved is not None:
+                explicit.append((x[k], solved))
+            else:
+                out.append((current, f"{origin}{'' if level == 0 else f' (derivative {level})'}"))
             current = ca.jtimes(current, xv, fv) + ca.jacobian(current, t)
             level += 1
         out.append((current, f"{origin} (derivative {level})"))
         times = "once" if level == 1 else f"{level} times"
         notes.append(f"{', '.join(chain)} made dependent: {origin} constrains "
                      f"{'it' if len(chain) == 1 else 'them'} (differentiated {times})")
-    return Reduction(sorted(demoted), out, notes)
+    return Reduction(sorted(demoted), out, explicit=explicit, notes=notes)
+
+
+def _solve_affine(equation: ca.SX, state: ca.SX) -> ca.SX | None:
+    """``state`` from ``equation`` = 0 when the equation is affine in it with a constant
+    coefficient (x - x_s(t) = 0), else None."""
+    slope = ca.jacobian(equation, state)
+    if slope.nnz() == 0 or not slope.is_constant():
+        return None
+    solved = state - equation / float(ca.DM(ca.evalf(slope)))
+    solved = ca.simplify(solved)
+    return None if ca.depends_on(solved, state) else solved

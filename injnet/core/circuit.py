@@ -190,11 +190,13 @@ class Circuit:
             raise CircuitError(f"{flag} {key}: component '{owner}' ({comp.type_name}) has no "
                                f"parameter '{name}'{suggest(name, comp.parameters)}")
         if owner in self.subcircuits:
+            own = [k.rpartition(".")[2] for k in self.parameters if k.startswith(owner + ".")]
             raise CircuitError(f"{flag} {key}: subcircuit '{owner}' has no parameter '{name}'"
-                               f"{suggest(name, [k.rpartition('.')[2] for k in self.parameters if k.startswith(owner + '.')])}")
+                               f"{suggest(name, own)}")
         where = owner or key
+        names = [*self.components, *self.subcircuits, *self.parameters, "fluid"]
         raise CircuitError(f"{flag} {key}: no component, subcircuit or parameter '{where}'"
-                           f"{suggest(where, [*self.components, *self.subcircuits, *self.parameters, 'fluid'])}")
+                           f"{suggest(where, names)}")
 
     def value(self, key: str) -> float | Table:
         """The SI value of a parameter key."""
