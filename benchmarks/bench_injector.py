@@ -53,7 +53,7 @@ def main() -> None:
           f"{int(st['njevals'])} Jacobian evaluations, {int(st['netfails'])} error-test and "
           f"{int(st['nncfails'])} convergence failures")
     print(f"  peak resident memory                   {peak_mb:7.0f} MB  (target <= 1000 MB)")
-    assert abs(first["holes.m"][-1] - res["holes.m"][-1]) == 0  # deterministic
+    assert abs(first["inj.nozzle.holes.m"][-1] - res["inj.nozzle.holes.m"][-1]) == 0  # deterministic
     if "--no-map" in sys.argv:
         return
     grid = {"rail.p": [80e6, 100e6, 120e6, 140e6],

@@ -23,6 +23,9 @@ FIGURES = DOCS / "figures"
 SOLENOID, PIEZO = MODELS / "solenoid_injector.yaml", MODELS / "piezo_injector.yaml"
 
 
+# the injector body and the valve-stop holder made rigid (k_B, k_Bc: 1e11 N/m)
+STIFF_BODY = {"inj.piston.k_body": 1e11, "inj.valve.body_c.k": 1e11}
+
 def row(check: str, reference: str, ours: float, published: float | None, unit: str,
         note: str = "") -> str:
     diff = "" if published in (None, 0) else f"{100 * (ours / published - 1):+.1f} %"
@@ -57,7 +60,7 @@ def events() -> tuple[list[str], dict]:
     figures["solenoid"] = s
     lines.append(row("mass balance, one event (ET 1 ms, 140 MPa)", "conservation",
                      abs(s.balance_error) * 100, None, "% of injected", "must be < 0.1 %"))
-    coil = base["coil.L"]
+    coil = base["inj.valve.coil.L"]
     lines.append(row("solenoid inductance, control valve closed (at rest)",
                      "Table 3 (model; 137 uH measured at 5 kHz)", coil[0] * 1e6, 134.0, "uH",
                      f"air gaps chosen for it; {coil.max() * 1e6:.0f} uH with the armature attracted"))
@@ -66,7 +69,7 @@ def events() -> tuple[list[str], dict]:
         r = injnet.simulate(c, t_end=5e-3, overrides={"rail.p": f"{p} MPa", "driver.ET": "2.2 ms"})
         lifts[p] = summarize(c, r).needle_lift
         stiff = injnet.simulate(c, t_end=5e-3, overrides={
-            "rail.p": f"{p} MPa", "driver.ET": "2.2 ms", "body.k": 1e11, "body_c.k": 1e11})
+            "rail.p": f"{p} MPa", "driver.ET": "2.2 ms", **STIFF_BODY})
         lifts[(p, "stiff")] = summarize(c, stiff).needle_lift
     slope = (lifts[160] - lifts[80]) / 80 * 1e6
     body = ((lifts[160] - lifts[(160, "stiff")]) - (lifts[80] - lifts[(80, "stiff")])) / 80 * 1e6
@@ -78,7 +81,7 @@ def events() -> tuple[list[str], dict]:
         on = summarize(c, injnet.simulate(c, t_end=5e-3, overrides={
             "rail.p": f"{p} MPa", "driver.ET": "1.23 ms"}))
         off = summarize(c, injnet.simulate(c, t_end=5e-3, overrides={
-            "rail.p": f"{p} MPa", "driver.ET": "1.23 ms", "body.k": 1e11, "body_c.k": 1e11}))
+            "rail.p": f"{p} MPa", "driver.ET": "1.23 ms", **STIFF_BODY}))
         lines.append(row(f"volume lost without body compliance, {p} MPa, ET 1230 us",
                          "paper Fig. 13", 100 * (1 - off.volume / on.volume), paper, "%",
                          f"k_B, k_Bc set to 1e11 N/m; max needle lift {on.needle_lift * 1e6:.0f} um "
@@ -128,11 +131,11 @@ def nozzle() -> list[str]:
              "| mu at peak rate |", "|---|---|---|---|---|---|"]
     for inlet in ("20 um", "5 um"):
         rows = nozzle_study(SOLENOID, "holes", [3, 5, 7, 10], area, progress=False,
-                            fixed={"holes.r": inlet})
+                            fixed={"inj.nozzle.r_inlet": inlet})
         if inlet == "20 um":
-            plot_traces(rows, "holes.q", "holes.n", FIGURES / "nozzle_study.png", scale=1e6,
-                        ylabel="injection rate [mm^3/ms]")
-        lines += [f"| {inlet} | {r['holes.n']:.0f} | {r['holes.d'] * 1e6:.1f} | "
+            plot_traces(rows, "inj.nozzle.holes.q", "inj.nozzle.holes.n",
+                        FIGURES / "nozzle_study.png", scale=1e6, ylabel="injection rate [mm^3/ms]")
+        lines += [f"| {inlet} | {r['inj.nozzle.holes.n']:.0f} | {r['inj.nozzle.holes.d'] * 1e6:.1f} | "
                   f"{r['injected_mm3']:.2f} | {r['exit_velocity_m_s']:.0f} | {r['mu_at_peak']:.3f} |"
                   for r in rows]
     lines += ["", "Rounded inlets: wall friction (D5–D6, larger l/d) makes many small holes pass "

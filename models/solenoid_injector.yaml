@@ -1,9 +1,12 @@
 # Solenoid common-rail injector, Bosch UNIJET type, after Dongiovanni & Coppo (EQUATIONS.md
-# D1–D41): rail, line and inlet duct (1-D pipes), control volume with feed hole Z, discharge
-# hole A and the piston-dependent passage R_AZ, control valve (armature and pin, 2 DOF, solenoid with the D26
-# magnetic circuit, peak-and-hold driver), control piston + needle (with stops, axial
-# deformation and injector-body springs), delivery chamber, needle seat, sac, nozzle holes with
-# the lift-history discharge coefficient, leakages R_P and R_n into C_T and back through R_T.
+# D1–D41), on a test bench: rail, rail throttle and high-pressure line (1-D pipe), the injector
+# (models/parts/solenoid_injector.yaml: inlet and duct, control volume with feed hole Z,
+# discharge hole A and the piston-dependent passage R_AZ; parts/control_valve.yaml: armature and
+# pin, 2 DOF, solenoid with the D26 magnetic circuit; parts/needle_piston.yaml: control piston
+# + needle with stops, axial deformation and injector-body springs; parts/nozzle.yaml: needle
+# seat, sac, nozzle holes with the lift-history discharge coefficient; leakages R_P and R_n
+# into C_T and back through R_T), its peak-and-hold driver, the return tank and the rate
+# meter's back pressure. Result columns are paths: inj.nozzle.holes.mdot, inj.piston.needle.x.
 #
 # FROM THE PAPER (EQUATIONS.md): Z 249 um, A 280 um (Table 1); cd(Z) 0.69, cd(A) 0.67 from
 # Table 1's measured flows (5.3, 6.5 cm3/s at 10 MPa drop, 4 MPa back pressure); N = 32 turns,
@@ -59,26 +62,15 @@
 circuit: solenoid_injector
 fluid: {model: iso4113, temperature: 40 degC}
 components:
-  # --- rail, line, inlet -------------------------------------------------------------------
   rail:          {type: pressure_source, p: 140 MPa}
   rail_throttle: {type: orifice, d: 1.2 mm, cd: 0.8}
   line:          {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@rail.p"}
-  inlet:         {type: chamber, volume: 150 mm^3, p0: "@rail.p"}
-  duct:          {type: pipe, L: 80 mm, d: 2 mm, N: 5, wall_thickness: 5 mm, p0: "@rail.p"}
-  gallery:       {type: chamber, volume: 120 mm^3, p0: "@rail.p"}
-  # --- control volume and control valve --------------------------------------------------
-  z:       {type: orifice, d: 249 um, cd: 0.69}
-  cv_z:    {type: chamber, volume: 40 mm^3, p0: "@rail.p"}
-  r_az:    {type: seat_valve, d: 0.5 mm, cd: 0.7, orientation: -1, x_seat: 0.7 mm,
-            pressure_force: 0}
-  cv_a:    {type: chamber, volume: 4 mm^3, p0: "@rail.p"}
-  a:       {type: orifice, d: 280 um, cd: 0.67}
-  vch:     {type: chamber, volume: 2 mm^3, p0: "@rail.p"}
-  valve:   {type: ball_poppet, D_b: 0.9 mm, theta: 60 deg, D_S: 0.5 mm, cd: 0.7}
-  c_t:     {type: chamber, volume: 1 cm^3, p0: 1 bar}
-  r_t:     {type: orifice, d: 1 mm, cd: 0.7}
-  tank:    {type: tank, p: 1 bar}
-  # --- solenoid, armature and pin (2 DOF) ---------------------------------------------------
+  inj:
+    type: subcircuit
+    file: parts/solenoid_injector.yaml
+    p_start: "@rail.p"
+    p_back: "@cyl.p"
+    report: {driver: driver, supply: rail_throttle}
   driver:
     type: peak_and_hold
     i_peak: 17 A
@@ -89,114 +81,15 @@ components:
     V_supply: 48 V
     V_min: -48 V
     K: 100 V/A
-  gnd: {type: ground}
-  coil:
-    type: solenoid
-    N: 32
-    R: 0.3 ohm
-    A1: 30 mm^2
-    A2: 40 mm^2
-    g10: 185 um
-    g20: 185 um
-    d3_e: 5.1 mm
-    d3_i: 5.0 mm
-    t3: 0.65 mm
-    d4_e: 8.1 mm
-    d4_i: 8.0 mm
-    t4: 1.5 mm
-    d5_e: 12.05 mm
-    d5_i: 12.0 mm
-    t5: 0.05 mm
-    B_sat: 2.5 T
-  armature:     {type: mass, m: 2.5 g, x_min: -20 um, stop_k: 5e7 N/m, stop_delta: 0.5 um}
-  pin:          {type: mass, m: 1.5 g, x_min: 0 m, stop_k: 1e8 N/m, stop_delta: 0.5 um}
-  lift_collar:  {type: contact, k: 5e7 N/m, c: 200 N*s/m, delta_t: 0.5 um}
-  arm_spring:   {type: spring, k: 5 kN/m, preload: 5 N}
-  fuel_drag:    {type: damper, c: 5 N*s/m}
-  valve_spring: {type: spring, k: 20 kN/m, preload: 35 N}
-  pin_stop:     {type: contact, gap: 80 um, k: 1e8 N/m, c: 600 N*s/m, delta_t: 0.5 um}
-  valve_holder: {type: mass, m: 1 g}
-  body_c:       {type: spring, k: 5e7 N/m}
-  body_c_loss:  {type: damper, c: 300 N*s/m}
-  stretch_c:    {type: piston, D_p: 1.954 mm, orientation: -1}
-  stator:       {type: fixed}
-  # --- control piston and needle --------------------------------------------------------
-  piston_a:     {type: piston, D_p: 2.0 mm, orientation: -1}
-  piston_z:     {type: piston, D_p: 4.15 mm, D_r: 2.0 mm, orientation: -1}
-  plunger:      {type: mass, m: 4 g}
-  push_rod:     {type: contact, k: 5e8 N/m, c: 500 N*s/m, delta_t: 0.5 um}
-  needle:       {type: mass, m: 3 g, x_min: 0 m, stop_k: 2e8 N/m, stop_delta: 0.5 um}
-  needle_spring: {type: spring, k: 30 kN/m, preload: 50 N}
-  guide:        {type: piston, D_p: 4.0 mm, D_r: 2.5 mm}
-  seat_face:    {type: piston, D_p: 2.5 mm}
-  top_stop:     {type: contact, gap: 364 um, k: 1e9 N/m, c: 500 N*s/m, delta_t: 0.5 um}
-  stop_piece:   {type: mass, m: 2 g}
-  parts:        {type: rod, l0: 60 mm, A: 1.45 mm^2}
-  parts_loss:   {type: damper, c: 150 N*s/m}
-  holder:       {type: mass, m: 2 g}
-  body:         {type: spring, k: 4.3e7 N/m}
-  body_loss:    {type: damper, c: 450 N*s/m}
-  stretch:      {type: piston, D_p: 4.385 mm}
-  ground:       {type: fixed}
-  # --- nozzle ----------------------------------------------------------------------------
-  seat:   {type: cone_poppet, D_seat: 2.5 mm, alpha: 30 deg, cd: 0.85, pressure_force: 0,
-           K_jet: 0}
-  sac:    {type: chamber, volume: 0.4 mm^3, p0: "@cyl.p"}
-  holes:
-    type: nozzle_holes
-    n: 7
-    d: 0.14 mm
-    l: 1 mm
-    r: 20 um
-    xi0: 60 um
-    mu_d0: 0.55
-    xi_M: 500 um
-    mu_dM: 0.75
-    mu_s: [[0 mm, 0.70], [0.1 mm, 0.80], [0.6 mm, 0.86]]
-    tau: 0.15 ms
+  gnd:    {type: ground}
+  tank:   {type: tank, p: 1 bar}
   cyl:    {type: tank, p: 4 MPa}
-  # --- leakages --------------------------------------------------------------------------
-  r_p:    {type: laminar_leak, d: 4.15 mm, gap: 2.5 um, length: 10 mm}
-  r_n:    {type: laminar_leak, d: 4.0 mm, gap: 2.5 um, length: 8 mm}
 connections:
   - [rail.port, rail_throttle.a]
   - [rail_throttle.b, line.a]
-  - [line.b, inlet.port, duct.a, z.a, r_p.a, stretch.port, stretch_c.port]
-  - [duct.b, gallery.port, seat.a, r_n.a, guide.port]
-  - [z.b, cv_z.port, r_az.a, piston_z.port]
-  - [r_az.b, cv_a.port, a.a, piston_a.port]
-  - [a.b, vch.port, valve.a]
-  - [valve.b, c_t.port, r_t.a, r_p.b, r_n.b]
-  - [r_t.b, tank.port]
-  - [driver.p, coil.p]
-  - [coil.n, driver.n, gnd.pin]
-  - [coil.flange_a, armature.flange, lift_collar.flange_a, arm_spring.flange_b,
-     fuel_drag.flange_a]
-  - [lift_collar.flange_b, pin.flange, valve.flange, valve_spring.flange_a, pin_stop.flange_a]
-  - [pin_stop.flange_b, valve_holder.flange, body_c.flange_a, body_c_loss.flange_a,
-     stretch_c.flange]
-  - [coil.flange_b, valve_spring.flange_b, body_c.flange_b, body_c_loss.flange_b,
-     stator.flange]
-  - [piston_a.flange, piston_z.flange, plunger.flange, push_rod.flange_b, top_stop.flange_a,
-     r_az.flange]
-  - [push_rod.flange_a, needle.flange, needle_spring.flange_a, guide.flange, seat_face.flange,
-     seat.flange, holes.flange]
-  - [top_stop.flange_b, stop_piece.flange, parts.flange_a, parts_loss.flange_a]
-  - [parts.flange_b, parts_loss.flange_b, holder.flange, body.flange_a, body_loss.flange_a,
-     stretch.flange]
-  - [needle_spring.flange_b, body.flange_b, body_loss.flange_b, ground.flange,
-     arm_spring.flange_a, fuel_drag.flange_b]
-  - [seat.b, sac.port, seat_face.port, holes.a]
-  - [holes.b, cyl.port]
-report:
-  injector:
-    driver: driver
-    nozzle: holes
-    needle: needle
-    control_valve: pin
-    control_volume: cv_z
-    supply: rail_throttle
-    return: r_t
-    control_flow: valve
-    leaks: [r_p, r_n]
+  - [line.b, inj.inlet]
+  - [inj.return, tank.port]
+  - [inj.cylinder, cyl.port]
+  - [driver.p, inj.p]
+  - [inj.n, driver.n, gnd.pin]
 simulation: {t_end: 3.5 ms, dt: 2 us, rtol: 1e-7, initialize: static}

@@ -48,7 +48,7 @@ def test_mass_balance_over_an_event(main_event):
     """fuel supplied = injected + returned + change of what the injector holds."""
     results, s = main_event
     assert abs(s.balance_error) < 1e-3
-    nozzle = results["holes.m"][-1]
+    nozzle = results["inj.nozzle.holes.m"][-1]
     assert nozzle == pytest.approx(s.mass)
 
 
@@ -64,7 +64,7 @@ def test_a_looser_tolerance_gives_the_same_event(injector, main_event):
 def test_runs_are_deterministic(injector, main_event):
     injnet.api._COMPILED.clear()  # compile again from scratch
     again, _ = event(injector)
-    assert np.array_equal(again["holes.mdot"], main_event[0]["holes.mdot"])
+    assert np.array_equal(again["inj.nozzle.holes.mdot"], main_event[0]["inj.nozzle.holes.mdot"])
 
 
 @pytest.fixture(scope="module")
@@ -100,7 +100,7 @@ def test_body_compliance_raises_the_maximum_lift_by_the_papers_share(injector):
     """With the needle on its stop (long ET), the injector body's stretch adds about
     0.41 um/MPa to the maximum lift (the paper's body share of K1)."""
     on = {"driver.ET": "1.8 ms", "rail.p": "140 MPa"}
-    off = {**on, "body.k": "1e11 N/m", "body_c.k": "1e11 N/m"}
+    off = {**on, "inj.piston.k_body": "1e11 N/m", "inj.valve.body_c.k": "1e11 N/m"}
     with_body = event(injector, t_end=5e-3, **on)[1]
     stiff_body = event(injector, t_end=5e-3, **off)[1]
     share = (with_body.needle_lift - stiff_body.needle_lift) / 140  # [m/MPa]
@@ -114,7 +114,7 @@ def test_leaving_body_deformation_out_underestimates_the_volume_as_in_the_paper(
     """Dongiovanni & Coppo: without the body springs k_B, k_Bc the model injects 4.3 % (140 MPa)
     and 3.6 % (80 MPa) less at ET 1230 us. Same order within a factor 2 (and the same sign)."""
     on = {"driver.ET": "1.23 ms", "rail.p": rail}
-    off = {**on, "body.k": "1e11 N/m", "body_c.k": "1e11 N/m"}
+    off = {**on, "inj.piston.k_body": "1e11 N/m", "inj.valve.body_c.k": "1e11 N/m"}
     with_body = event(injector, t_end=5e-3, **on)[1].volume
     stiff_body = event(injector, t_end=5e-3, **off)[1].volume
     assert 1 - stiff_body / with_body == pytest.approx(paper_loss, rel=0.5)
@@ -146,8 +146,8 @@ def test_bad_sweep_parameters_are_one_line(param, fragment, capsys):
 
 
 def test_a_failing_run_is_reported_in_its_row(injector):
-    values = parse_values(injector, "needle_spring.preload", "50,1e7N")
-    rows = sweep(MODEL, {"needle_spring.preload": values, "driver.ET": [300e-6]}, jobs=2,
+    values = parse_values(injector, "inj.piston.spring_preload", "50,1e7N")
+    rows = sweep(MODEL, {"inj.piston.spring_preload": values, "driver.ET": [300e-6]}, jobs=2,
                  progress=False)
     assert rows[0]["error"] == "" and rows[0]["injected_mm3"] > 0
     assert "static initialisation" in rows[1]["error"]
@@ -172,12 +172,12 @@ def test_nozzle_study_hole_size_at_equal_area(inlet, fewer_holes_pass_more, tmp_
     tells them apart, and its larger l/d penalises the small holes. Sharp inlets (r = 5 um):
     the large holes, at the smaller r/d, cavitate (D7–D9) and the small holes pass more."""
     out = tmp_path / "nozzle.csv"
-    assert main(["nozzle-study", str(MODEL), "--holes", "3,10", "--set", f"holes.r={inlet}",
+    assert main(["nozzle-study", str(MODEL), "--holes", "3,10", "--set", f"inj.nozzle.r_inlet={inlet}",
                  "--out", str(out), "--quiet", "--jobs", "2"]) == 0
     with out.open() as handle:
         rows = list(csv.DictReader(handle))
     volume = [float(r["injected_mm3"]) for r in rows]
-    assert [float(r["holes.n"]) for r in rows] == [3, 10]
+    assert [float(r["inj.nozzle.holes.n"]) for r in rows] == [3, 10]
     assert (volume[0] > volume[1]) == fewer_holes_pass_more
     assert abs(volume[0] - volume[1]) > 0.005 * volume[1]
     assert "holes of" in capsys.readouterr().out

@@ -97,11 +97,26 @@ def _passed(results: Results, name: str) -> float:
     return float(series[-1] - series[0])
 
 
-def summarize(circuit: Circuit, results: Results) -> InjectionSummary:
-    """The injection figures of a run of ``circuit`` (which must have an injector report)."""
-    roles = circuit.report.get("injector")
-    if not roles:
-        raise CircuitError("this circuit has no 'report: injector' roles to summarise")
+def injector_roles(circuit: Circuit, path: str | None = None) -> dict:
+    """The roles of the injector at instance ``path`` ("" the circuit itself; by default the
+    circuit's only injector)."""
+    injectors = circuit.injectors()
+    if path is None:
+        if len(injectors) != 1:
+            raise CircuitError("this circuit has no 'report: injector' roles to summarise" if
+                               not injectors else "this circuit has several injectors "
+                               f"({', '.join(injectors)}): say which")
+        return next(iter(injectors.values()))
+    if path not in injectors:
+        raise CircuitError(f"no injector report at '{path}'; injectors: "
+                           f"{', '.join(injectors) or 'none'}")
+    return injectors[path]
+
+
+def summarize(circuit: Circuit, results: Results, path: str | None = None) -> InjectionSummary:
+    """The injection figures of a run of ``circuit`` for its injector at ``path`` (default:
+    its only injector)."""
+    roles = injector_roles(circuit, path)
     t = results.time
     nozzle = roles["nozzle"]
     rate = results[f"{nozzle}.mdot"]
@@ -157,7 +172,7 @@ def injector_sheet(circuit: Circuit, results: Results, path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    roles = circuit.report["injector"]
+    roles = injector_roles(circuit)
     rho = _reference_density(circuit)
     panels = []
     driver = roles.get("driver")

@@ -67,7 +67,7 @@ def _one_run(point: dict[str, float]) -> dict[str, object]:
     row: dict[str, object] = dict(point)
     try:
         results = simulate(circuit, overrides={**_WORKER["fixed"], **point})  # type: ignore[dict-item]
-        if "injector" in circuit.report:
+        if len(circuit.injectors()) == 1:
             row.update(summarize(circuit, results).as_row())
         if _WORKER["traces"]:
             row["_time"] = results.time

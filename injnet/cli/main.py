@@ -48,11 +48,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     print(f"{circuit.name}: simulated {results.time[-1] * 1e3:.4g} ms in "
           f"{stats['wall_time'] * 1e3:.1f} ms ({int(stats['nsteps'])} steps), "
           f"{len(results.columns)} variables")
-    injector = "injector" in circuit.report
-    if injector:
+    injector = len(circuit.injectors()) == 1
+    if circuit.injectors():
         from ..analysis.injection import summarize
 
-        print(summarize(circuit, results).text())
+        for path in circuit.injectors():
+            if len(circuit.injectors()) > 1:
+                print(f"injector {path}:")
+            print(summarize(circuit, results, path).text())
     if args.out:
         results.to_csv(args.out)
         print(f"wrote {args.out}")
@@ -87,7 +90,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     write_rows(rows, out)
     failed = [r for r in rows if r.get("error")]
     print(f"{len(rows)} runs, {len(failed)} failed; wrote {out}")
-    if args.plot and "injector" in circuit.report:
+    if args.plot and len(circuit.injectors()) == 1:
         plot_map(rows, grid, args.plot, circuit=circuit)
         print(f"wrote {args.plot}")
     return 0
@@ -99,7 +102,8 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
     from ..core.units import to_si
 
     circuit = load_circuit(args.file)
-    nozzle = circuit.report.get("injector", {}).get("nozzle")
+    injectors = circuit.injectors()
+    nozzle = next(iter(injectors.values())).get("nozzle") if len(injectors) == 1 else None
     if not nozzle:
         raise InjnetError(f"{args.file}: the nozzle study needs a 'report: injector' with a nozzle")
     try:

@@ -116,8 +116,8 @@ class Parameter:
         low_bad = self.min is not None and (
             value <= self.min if self.exclusive_min else value < self.min)
         if low_bad or (self.max is not None and value > self.max) or not np.isfinite(value):
-            raise CircuitError(
-                f"value {value:g} {self.unit} is out of range: must be {self.range_text()}")
+            unit = "" if self.unit in ("", "1") else f" {self.unit}"
+            raise CircuitError(f"value {value:g}{unit} is out of range: must be {self.range_text()}")
 
     def _convert_table(self, rows: list | tuple) -> Table:
         if not all(isinstance(r, (list, tuple)) and len(r) == 2 for r in rows):

@@ -26,6 +26,7 @@ repeat the same fluid, not another one).
 from __future__ import annotations
 
 import dataclasses
+import os
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -144,6 +145,8 @@ class _Flattener:
         self.components: list[_Component] = []
         self.connections: list[tuple[tuple[str, ...], str]] = []
         self.reports: list[tuple[str, Any, str]] = []
+        #: roles an including file adds to a subcircuit's injector report (its driver, ...)
+        self.roles_added: dict[str, tuple[dict, str, str]] = {}
 
     # --- phase 1: collect ------------------------------------------------------------------
     def instantiate(self, file: _File, path: str, given: dict[str, tuple[object, str, str]],
@@ -229,6 +232,12 @@ class _Flattener:
         name = raw.pop("file", None)
         if not isinstance(name, str):
             raise CircuitError(f"subcircuit '{path}' needs 'file: <circuit file>'", where)
+        roles = raw.pop("report", None)
+        if roles is not None:
+            if not isinstance(roles, dict):
+                raise CircuitError(f"subcircuit '{path}': 'report' adds roles to its injector "
+                                   "report, e.g. {driver: driver}", where)
+            self.roles_added[path] = (roles, file_scope(path), where)
         found = find_circuit_file(name, file.directory)
         if not found.is_file():
             raise CircuitError(f"subcircuit file '{name}' not found (relative to "
@@ -244,8 +253,9 @@ class _Flattener:
             text = read_text(found)
         except CircuitError as err:
             raise CircuitError(f"{err.where}: {err.message}", where) from None
-        child = _File(str(found), found.parent, resolved,
-                      _document(text, str(found), where), f"{where}: in subcircuit '{path}'")
+        shown = os.path.relpath(found) if not os.path.relpath(found).startswith("..") else str(found)
+        child = _File(shown, found.parent, resolved, _document(text, shown, where),
+                      f"{where}: in subcircuit '{path}'")
         given = {k: (v, file_scope(path), file.at(line_of(spec, k, line))) for k, v in raw.items()}
         return self.instantiate(child, path, given, ancestors)
 
@@ -368,18 +378,29 @@ class _Flattener:
         for ports, where in self.connections:
             circuit.connect(*ports)
             circuit.where[f"connections.{len(circuit.connections) - 1}"] = where
+        added = dict(self.roles_added)
         for path, report, where in self.reports:
             try:
                 kinds = {str(k): dict(v) for k, v in report.items()}
-                prefix = f"{path}." if path else ""
-                circuit.reports[path] = {
-                    kind: {role: ([prefix + n for n in names] if isinstance(names, list)
-                                  else prefix + str(names)) for role, names in roles.items()}
-                    for kind, roles in kinds.items()}
+                circuit.reports[path] = {kind: _prefixed(roles, path)
+                                         for kind, roles in kinds.items()}
+                if path in added:
+                    roles, scope, where = added.pop(path)
+                    circuit.reports[path].setdefault("injector", {}).update(_prefixed(roles, scope))
                 check_roles(circuit, path)
             except (InjnetError, TypeError, ValueError, AttributeError) as err:
                 message = err.message if isinstance(err, InjnetError) else str(err)
                 raise CircuitError(f"report: {message}", where) from None
+        for path, (_, _, where) in added.items():
+            raise CircuitError(f"subcircuit '{path}' has no injector report to add roles to",
+                               where)
+
+
+def _prefixed(roles: dict, scope: str) -> dict:
+    """Role names written in ``scope`` as flattened component names."""
+    prefix = f"{scope}." if scope else ""
+    return {role: ([prefix + str(n) for n in names] if isinstance(names, list)
+                   else prefix + str(names)) for role, names in roles.items()}
 
 
 def file_scope(path: str) -> str:

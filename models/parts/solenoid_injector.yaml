@@ -1,0 +1,62 @@
+# Solenoid common-rail injector, Bosch UNIJET type, after Dongiovanni & Coppo, as one
+# assembly: inlet volume and duct to the delivery chamber (1-D pipe), control volume with feed
+# hole Z and discharge hole A, the control valve with its solenoid (parts/control_valve.yaml),
+# the needle and control piston with the body compliance (parts/needle_piston.yaml), the
+# nozzle (parts/nozzle.yaml), and the leakages R_P, R_n into C_T and back through R_T.
+# The driver stays outside (it is the ECU's): connect it to the pins p and n.
+#
+# FROM THE PAPER: Z 249 um, A 280 um (Table 1); cd(Z) 0.69, cd(A) 0.67 set from Table 1's
+# measured flows (5.3, 6.5 cm3/s at 10 MPa drop, 4 MPa back pressure): a calibration.
+# CHOSEN (public orders of magnitude for CRI injectors, see models/solenoid_injector.yaml):
+# inlet 150 mm3, duct 80 mm x 2 mm (5 mm wall), delivery chamber 120 mm3, control volume
+# 40 + 4 mm3 split by R_AZ, C_T 1 cm3, R_T 1 mm; leaks: 2.5 um annuli (piston guide
+# 4.15 mm x 10 mm, needle guide 4 mm x 8 mm); ISO 4113 at 40 degC.
+circuit: solenoid_injector_assembly
+description: solenoid common-rail injector without its driver
+parameters:
+  p_start: {default: 140 MPa, description: initial pressure inside the injector (rail)}
+  p_back: {default: 4 MPa, description: initial sac pressure (cylinder or rate meter)}
+  d_z: {default: 249 um, description: feed hole Z diameter (Table 1), min: 0}
+  d_a: {default: 280 um, description: discharge hole A diameter (Table 1), min: 0}
+  n_holes: {default: 7, description: nozzle holes, min: 1}
+  d_hole: {default: 0.14 mm, description: nozzle hole diameter, min: 0}
+ports:
+  inlet: inlet.port       # high-pressure connection (hydraulic)
+  return: r_t.b           # leakage and control flow back to the tank (hydraulic)
+  cylinder: nozzle.cylinder  # where the holes inject (hydraulic)
+  p: valve.p              # solenoid + (electrical)
+  n: valve.n              # solenoid - (electrical)
+components:
+  inlet:   {type: chamber, volume: 150 mm^3, p0: "@p_start"}
+  duct:    {type: pipe, L: 80 mm, d: 2 mm, N: 5, wall_thickness: 5 mm, p0: "@p_start"}
+  gallery: {type: chamber, volume: 120 mm^3, p0: "@p_start"}
+  z:       {type: orifice, d: "@d_z", cd: 0.69}
+  cv_z:    {type: chamber, volume: 40 mm^3, p0: "@p_start"}
+  cv_a:    {type: chamber, volume: 4 mm^3, p0: "@p_start"}
+  a:       {type: orifice, d: "@d_a", cd: 0.67}
+  valve:   {type: subcircuit, file: control_valve.yaml, p_start: "@p_start"}
+  c_t:     {type: chamber, volume: 1 cm^3, p0: 1 bar}
+  r_t:     {type: orifice, d: 1 mm, cd: 0.7}
+  piston:  {type: subcircuit, file: needle_piston.yaml}
+  nozzle:  {type: subcircuit, file: nozzle.yaml, p_start: "@p_back", n_holes: "@n_holes",
+            d_hole: "@d_hole"}
+  r_p:     {type: laminar_leak, d: 4.15 mm, gap: 2.5 um, length: 10 mm}
+  r_n:     {type: laminar_leak, d: 4.0 mm, gap: 2.5 um, length: 8 mm}
+connections:
+  - [inlet.port, duct.a, z.a, r_p.a, piston.body_load, valve.body_load]
+  - [duct.b, gallery.port, nozzle.gallery, r_n.a, piston.gallery]
+  - [z.b, cv_z.port, piston.cv_z]
+  - [piston.cv_a, cv_a.port, a.a]
+  - [a.b, valve.inlet]
+  - [valve.outlet, c_t.port, r_t.a, r_p.b, r_n.b]
+  - [piston.needle, nozzle.needle]
+  - [piston.ground, valve.ground]
+report:
+  injector:
+    nozzle: nozzle.holes
+    needle: piston.needle
+    control_valve: valve.pin
+    control_volume: cv_z
+    return: r_t
+    control_flow: valve.valve
+    leaks: [r_p, r_n]
