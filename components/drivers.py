@@ -60,9 +60,13 @@ class PeakAndHold(_TwoPin):
     reference), and V_min (negative: fast quench) to drive it down. A large K makes the
     driver current-controlled; a small one lets the supply voltage limit the rise.
 
+    On an engine the command is timed in crank angle: with ``crank_angle`` and
+    ``engine_speed`` the (pilot's) command starts at t_start + crank_angle / engine_speed, so
+    that a sweep of the speed moves every injector of a firing order.
+
     Parameters: i_peak [A], t_peak [s], i_hold [A], ET [s] energising time of the main pulse,
-    t_start [s], ET_pilot [s] and dwell [s] (optional pilot), V_supply [V], V_min [V],
-    K [V/A] regulator gain.
+    t_start [s], ET_pilot [s] and dwell [s] (optional pilot), crank_angle [rad] and
+    engine_speed [rad/s] (optional), V_supply [V], V_min [V], K [V/A] regulator gain.
     Ports: p, n (electrical, the coil between them). Variables: u [V], i [A] (p -> n through
     the driver: minus the coil current), i_ref [A].
     """
@@ -77,6 +81,10 @@ class PeakAndHold(_TwoPin):
     ET_pilot = Parameter("s", "energising time of a pilot pulse", min=0, optional=True)
     dwell = Parameter("s", "dwell from the end of the pilot to the start of the main",
                       min=0, optional=True)
+    crank_angle = Parameter("rad", "start of energising as a crank angle after t_start",
+                            min=0, optional=True)
+    engine_speed = Parameter("rad/s", "engine speed that turns crank_angle into time (e.g. "
+                             "'2000 rpm')", min=0, exclusive_min=True, optional=True)
     V_supply = Parameter("V", "supply (boost) voltage", default=48.0, min=0, exclusive_min=True)
     V_min = Parameter("V", "lowest voltage (negative: fast quench)", default=-48.0, max=0)
     K = Parameter("V/A", "regulator gain", default=100.0, min=0, exclusive_min=True)
@@ -85,6 +93,8 @@ class PeakAndHold(_TwoPin):
     def check(self):
         if len(self.given("ET_pilot", "dwell")) == 1:
             raise CircuitError("a pilot needs both ET_pilot and dwell")
+        if len(self.given("crank_angle", "engine_speed")) == 1:
+            raise CircuitError("a command in crank angle needs both crank_angle and engine_speed")
 
     def pulse(self, s, start: ca.SX, length: ca.SX) -> ca.SX:
         """i_ref of one pulse (its corners are breakpoints)."""
@@ -93,11 +103,14 @@ class PeakAndHold(_TwoPin):
         return active * (s.i_peak + (s.i_hold - s.i_peak) * s.after(t_hold))
 
     def equations(self, s):
+        start = s.t_start
+        if s.crank_angle is not None:
+            start = start + s.crank_angle / s.engine_speed
         if s.ET_pilot is not None:
-            main_start = s.t_start + s.ET_pilot + s.dwell
-            s.i_ref = self.pulse(s, s.t_start, s.ET_pilot) + self.pulse(s, main_start, s.ET)
+            main_start = start + s.ET_pilot + s.dwell
+            s.i_ref = self.pulse(s, start, s.ET_pilot) + self.pulse(s, main_start, s.ET)
         else:
-            s.i_ref = self.pulse(s, s.t_start, s.ET)
+            s.i_ref = self.pulse(s, start, s.ET)
         self.pins(s)
         coil_current = -s.i  # the driver delivers the coil current from its p pin
         s.residual(s.p.V - s.n.V

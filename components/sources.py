@@ -1,4 +1,4 @@
-"""Sources and boundaries: what sets a pressure, a flow, a force or a position.
+"""Sources and boundaries: what sets a pressure, a flow, a force or a position; sensors.
 
 Through variables are positive into the component (see ``injnet.core.ports``), so a source
 that delivers flow or force to its node has a negative through variable.
@@ -48,6 +48,21 @@ class Tank(PressureSource):
 
     type_name = "tank"
     p = Parameter("Pa", "tank pressure", default=1e5, min=0)
+
+
+class PressureSensor(Component):
+    """Pressure gauge on a node: reads the pressure, draws no flow (a rail pressure sensor).
+
+    Parameters: none. Ports: port (hydraulic). Variables: p [Pa] the pressure it reads.
+    """
+
+    type_name = "pressure_sensor"
+    port = HydraulicPort("the node it reads")
+    p = Variable("Pa", "pressure read", nominal=1e7)
+
+    def equations(self, s):
+        s.p = s.port.p
+        s.port.mdot = 0
 
 
 class FlowSource(Component):

@@ -28,6 +28,7 @@ EXAMPLES = {
     "position_source": {"x": [[0, 0], ["1 ms", "0.1 mm"]]},
     "eccentric_cam": {"e": "4 mm", "omega": "1000 rpm"},
     "pressure_source": {"p": "10 MPa"},
+    "pressure_sensor": {},
     "seat_valve": {"d": "1 mm", "cd": 0.7},
     "ball_poppet": {"D_b": "3 mm", "D_S": "1.5 mm", "cd": 0.7},
     "cone_poppet": {"D_seat": "2 mm", "cd_max": 0.8, "lambda_crit": 50, "A_throat": "1 mm^2"},

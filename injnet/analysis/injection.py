@@ -86,7 +86,16 @@ class InjectionSummary:
         return "\n".join(lines)
 
 
-def _reference_density(circuit: Circuit) -> float:
+def command_start(values: dict) -> float:
+    """When a driver's (first) command starts: t_start, plus crank_angle / engine_speed for a
+    command timed in crank angle."""
+    start = float(values["t_start"])
+    if "crank_angle" in values and "engine_speed" in values:
+        start += float(values["crank_angle"]) / float(values["engine_speed"])
+    return start
+
+
+def reference_density(circuit: Circuit) -> float:
     fluid = circuit.fluid
     fluid.bind({k: ca.SX(v) for k, v in fluid.values.items()})
     return float(ca.evalf(fluid.rho(ca.SX(1e5))))
@@ -113,6 +122,13 @@ def injector_roles(circuit: Circuit, path: str | None = None) -> dict:
     return injectors[path]
 
 
+def stored_mass(results: Results) -> np.ndarray:
+    """The fluid mass the circuit holds, against time: every node volume and pipe cell."""
+    return sum((results[n] for n in results.columns
+                if (n.startswith("node[") and n.endswith("].m")) or ".m[" in n),
+               np.zeros_like(results.time))
+
+
 def summarize(circuit: Circuit, results: Results, path: str | None = None) -> InjectionSummary:
     """The injection figures of a run of ``circuit`` for its injector at ``path`` (default:
     its only injector)."""
@@ -121,7 +137,7 @@ def summarize(circuit: Circuit, results: Results, path: str | None = None) -> In
     nozzle = roles["nozzle"]
     rate = results[f"{nozzle}.mdot"]
     mass = _passed(results, nozzle)
-    rho = _reference_density(circuit)
+    rho = reference_density(circuit)
     peak = float(np.max(rate))
     start = end = delay = None
     if mass / rho > 0.05e-9:  # below 0.05 mm^3 there is no injection to time
@@ -129,7 +145,7 @@ def summarize(circuit: Circuit, results: Results, path: str | None = None) -> In
         start, end = float(t[above[0]]), float(t[above[-1]])
         driver = roles.get("driver")
         if driver and "t_start" in circuit.components[driver].values:
-            delay = start - float(circuit.components[driver].values["t_start"])
+            delay = start - command_start(circuit.components[driver].values)
 
     def lift(role: str) -> float | None:
         name = roles.get(role)
@@ -150,8 +166,7 @@ def summarize(circuit: Circuit, results: Results, path: str | None = None) -> In
     p_cv = results[f"{cv}.p"] if cv else None
     balance = None
     if roles.get("supply") and roles.get("return") and mass > 0:
-        stored = sum(results[n] for n in results.columns
-                     if (n.startswith("node[") and n.endswith("].m")) or ".m[" in n)
+        stored = stored_mass(results)
         supplied = _passed(results, roles["supply"])
         returned = _passed(results, roles["return"])
         balance = (supplied - mass - returned - float(stored[-1] - stored[0])) / mass
@@ -173,7 +188,7 @@ def injector_sheet(circuit: Circuit, results: Results, path: str) -> None:
     import matplotlib.pyplot as plt
 
     roles = injector_roles(circuit)
-    rho = _reference_density(circuit)
+    rho = reference_density(circuit)
     panels = []
     driver = roles.get("driver")
     if driver:  # a current-regulated driver shows its current, a voltage command its voltage

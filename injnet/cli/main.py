@@ -49,7 +49,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
           f"{stats['wall_time'] * 1e3:.1f} ms ({int(stats['nsteps'])} steps), "
           f"{len(results.columns)} variables")
     injector = len(circuit.injectors()) == 1
-    if circuit.injectors():
+    if "system" in circuit.report:
+        from ..analysis.system import summarize_system
+
+        print(summarize_system(circuit, results).text())
+    elif circuit.injectors():
         from ..analysis.injection import summarize
 
         for path in circuit.injectors():
@@ -132,13 +136,18 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
     return 0
 
 
+def _unit_suffix(unit: str) -> str:
+    return "" if unit in ("", "1") else f" {unit}"
+
+
 def _hierarchy(circuit) -> list[str]:
     """The subcircuit instances as an indented tree, with their files and parameters."""
     lines = []
     for path, sub in sorted(circuit.subcircuits.items()):
         depth = path.count(".")
         params = ", ".join(f"{k.rpartition('.')[2]} = {circuit.parameters[k].value:g}"
-                           f" {circuit.parameters[k].declaration.unit}" for k in sub.parameters)
+                           + _unit_suffix(circuit.parameters[k].declaration.unit)
+                           for k in sub.parameters)
         members = sum(1 for name in circuit.components if name.startswith(path + "."))
         lines.append(f"  {'  ' * depth}{path.rpartition('.')[2]}: {sub.name} ({sub.file}), "
                      f"{members} components; ports {', '.join(sub.ports) or 'none'}"

@@ -1,0 +1,126 @@
+# A four-cylinder common-rail system: a cam-driven high-pressure pump with inlet and outlet
+# check valves, a rail with its pressure sensor and a spring-loaded pressure control valve,
+# four high-pressure lines (1-D pipes, with waves) to four solenoid injectors
+# (models/parts/solenoid_injector.yaml, the Dongiovanni & Coppo injector), each with its
+# peak-and-hold driver firing a pilot and a main in the firing order 1-3-4-2.
+#
+# The first system beyond the reference papers: nothing here is from them except the
+# injectors. CHOSEN (orders of magnitude of passenger-car systems, stated):
+#   engine: four-stroke, 2000 rpm (a parameter); one cycle = 720 deg = 60 ms at 2000 rpm;
+#     injections 180 deg apart in the order 1-3-4-2, the first command at t = 2 ms
+#   pump: one plunger of 6 mm on a two-lobe cam driven at engine speed (as a CP4.1: two
+#     strokes per crank revolution, four per cycle, one per injection), stroke 6 mm
+#     (170 mm3 per stroke), 60 mm3 dead volume, plunger and tappet 20 g (the cam drives them:
+#     the follower does not lift off); fed at 0.5 MPa by the transfer pump
+#   check valves: 3 mm balls on 90 deg seats with 1.5 mm bores, 0.2 g, 0.3 mm lift; inlet
+#     spring 0.5 N, outlet spring 2 N (both 2 kN/m)
+#   rail: 20 cm3, sensor on it; the line from the pump 150 mm x 3 mm
+#   pressure control valve: a 1.5 mm ball on a 90 deg seat (0.88 mm2 seated) held by a
+#     124 N spring (opens at 140 MPa; 20 kN/m, so 1 MPa more per 45 um of lift), to the tank
+#   lines to the injectors: 1.2 mm rail throttles, 300 mm x 2.4 mm bore, 1.8 mm steel wall,
+#     15 cells (as on the single-injector bench)
+#   drive: pilot 0.25 ms, dwell 0.5 ms, main 0.7 ms (17 A peak for 0.25 ms, 11 A hold)
+#   cylinders: 4 MPa back pressure (as on a rate meter); return to a 1 bar tank
+circuit: common_rail_4cyl
+fluid: {model: iso4113, temperature: 40 degC}
+parameters:
+  engine_speed: {default: 2000 rpm, description: engine speed, min: 0}
+  p_rail: {default: 140 MPa, description: initial rail pressure}
+  ET: {default: 0.7 ms, description: energising time of the main injections, min: 0}
+  ET_pilot: {default: 0.25 ms, description: energising time of the pilots, min: 0}
+  dwell: {default: 0.5 ms, description: dwell between pilot and main commands, min: 0}
+components:
+  # --- low-pressure supply and high-pressure pump ----------------------------------------
+  feed:      {type: pressure_source, p: 0.5 MPa}
+  inlet_valve: {type: ball_poppet, D_b: 3 mm, theta: 45 deg, D_S: 1.5 mm, cd: 0.7}
+  inlet_ball:  {type: mass, m: 0.2 g, x_min: 0 m, x_max: 0.3 mm, stop_delta: 0.5 um}
+  inlet_spring: {type: spring, k: 2 kN/m, preload: 0.5 N}
+  pump:      {type: chamber, volume: 60 mm^3, p0: 0.5 MPa}
+  plunger:   {type: piston, D_p: 6 mm, orientation: -1, x0: 6 mm}
+  tappet:    {type: mass, m: 20 g}
+  cam:       {type: eccentric_cam, e: 3 mm, omega: "@engine_speed", lobes: 2}
+  outlet_valve: {type: ball_poppet, D_b: 3 mm, theta: 45 deg, D_S: 1.5 mm, cd: 0.7}
+  outlet_ball:  {type: mass, m: 0.2 g, x_min: 0 m, x_max: 0.3 mm, stop_delta: 0.5 um}
+  outlet_spring: {type: spring, k: 2 kN/m, preload: 2 N}
+  pump_line: {type: pipe, L: 150 mm, d: 3 mm, N: 5, wall_thickness: 2 mm, p0: "@p_rail"}
+  # --- rail and pressure control valve ----------------------------------------------------
+  rail:      {type: chamber, volume: 20 cm^3, p0: "@p_rail"}
+  sensor:    {type: pressure_sensor}
+  pcv:       {type: ball_poppet, D_b: 1.5 mm, theta: 45 deg, D_S: 0.8 mm, cd: 0.7}
+  pcv_ball:  {type: mass, m: 0.1 g, x_min: 0 m, x_max: 0.2 mm, stop_delta: 0.5 um}
+  pcv_spring: {type: spring, k: 20 kN/m, preload: 124 N}
+  pcv_damping: {type: damper, c: 2 N*s/m}
+  body:      {type: fixed}
+  tank:      {type: tank, p: 1 bar}
+  # --- four lines and injectors (cylinders 1-3-4-2 at 0, 180, 360, 540 deg) -----------------
+  thr1:  {type: orifice, d: 1.2 mm, cd: 0.8}
+  line1: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail"}
+  inj1:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
+          p_back: "@cyl1.p", report: {driver: drv1}}
+  drv1:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
+          ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 0 deg,
+          engine_speed: "@engine_speed"}
+  gnd1:  {type: ground}
+  cyl1:  {type: tank, p: 4 MPa}
+  thr2:  {type: orifice, d: 1.2 mm, cd: 0.8}
+  line2: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail"}
+  inj2:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
+          p_back: "@cyl2.p", report: {driver: drv2}}
+  drv2:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
+          ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 540 deg,
+          engine_speed: "@engine_speed"}
+  gnd2:  {type: ground}
+  cyl2:  {type: tank, p: 4 MPa}
+  thr3:  {type: orifice, d: 1.2 mm, cd: 0.8}
+  line3: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail"}
+  inj3:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
+          p_back: "@cyl3.p", report: {driver: drv3}}
+  drv3:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
+          ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 180 deg,
+          engine_speed: "@engine_speed"}
+  gnd3:  {type: ground}
+  cyl3:  {type: tank, p: 4 MPa}
+  thr4:  {type: orifice, d: 1.2 mm, cd: 0.8}
+  line4: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail"}
+  inj4:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
+          p_back: "@cyl4.p", report: {driver: drv4}}
+  drv4:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
+          ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 360 deg,
+          engine_speed: "@engine_speed"}
+  gnd4:  {type: ground}
+  cyl4:  {type: tank, p: 4 MPa}
+connections:
+  - [feed.port, inlet_valve.a]
+  - [inlet_valve.b, pump.port, plunger.port, outlet_valve.a]
+  - [inlet_valve.flange, inlet_ball.flange, inlet_spring.flange_a]
+  - [outlet_valve.flange, outlet_ball.flange, outlet_spring.flange_a]
+  - [plunger.flange, tappet.flange, cam.flange]
+  - [outlet_valve.b, pump_line.a]
+  - [pump_line.b, rail.port, sensor.port, pcv.a, thr1.a, thr2.a, thr3.a, thr4.a]
+  - [pcv.flange, pcv_ball.flange, pcv_spring.flange_a, pcv_damping.flange_a]
+  - [body.flange, inlet_spring.flange_b, outlet_spring.flange_b, pcv_spring.flange_b,
+     pcv_damping.flange_b]
+  - [pcv.b, tank.port, inj1.return, inj2.return, inj3.return, inj4.return]
+  - [thr1.b, line1.a]
+  - [line1.b, inj1.inlet]
+  - [inj1.cylinder, cyl1.port]
+  - [drv1.p, inj1.p]
+  - [inj1.n, drv1.n, gnd1.pin]
+  - [thr2.b, line2.a]
+  - [line2.b, inj2.inlet]
+  - [inj2.cylinder, cyl2.port]
+  - [drv2.p, inj2.p]
+  - [inj2.n, drv2.n, gnd2.pin]
+  - [thr3.b, line3.a]
+  - [line3.b, inj3.inlet]
+  - [inj3.cylinder, cyl3.port]
+  - [drv3.p, inj3.p]
+  - [inj3.n, drv3.n, gnd3.pin]
+  - [thr4.b, line4.a]
+  - [line4.b, inj4.inlet]
+  - [inj4.cylinder, cyl4.port]
+  - [drv4.p, inj4.p]
+  - [inj4.n, drv4.n, gnd4.pin]
+report:
+  system: {rail: sensor, pump: outlet_valve, supply: feed, return: tank}
+simulation: {t_end: 62 ms, dt: 20 us, rtol: 1e-6, initialize: static}
