@@ -33,6 +33,8 @@ class Circuit:
     where: dict[str, str] = field(default_factory=dict)
     #: roles of components for summaries, e.g. {"injector": {"nozzle": "holes", ...}}
     report: dict[str, dict] = field(default_factory=dict)
+    #: hand hints for the schematic: component -> (column, row) it is pinned to
+    layout: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     def add(self, name: str, type_name: str, **parameters: object) -> Component:
         """Add a component of type ``type_name``; parameters as numbers (SI) or unit strings."""
@@ -70,7 +72,7 @@ class Circuit:
                                    f"{suggest(comp, [*self.components, 'fluid'])}")
         copy = Circuit(self.name, make_fluid(self.fluid.model_name, **fluid_values),
                        {}, list(self.connections), dict(self.settings), self.source,
-                       dict(self.where), dict(self.report))
+                       dict(self.where), dict(self.report), dict(self.layout))
         for name, comp in self.components.items():
             values: dict[str, object] = dict(comp.values)
             values.update(per_component.get(name, {}))

@@ -52,3 +52,21 @@ def to_si(value: object, unit: str) -> float:
             f"({target.dimensionality})"
         )
     return float(quantity.to(target).magnitude)
+
+
+def engineering(value: float, unit: str) -> str:
+    """``value`` (SI, in ``unit``) as an engineer writes it: "249 µm", "140 MPa", "40 mm³",
+    "60°"; pressures below 1 MPa in bar, angles in degrees."""
+    if unit in ("", "1"):
+        return f"{value:.3g}"
+    if unit == "rad":
+        return f"{value * 180 / 3.141592653589793:.3g}°"
+    if unit == "Pa" and abs(value) < 1e6:
+        return f"{value / 1e5:.3g} bar"
+    if unit in ("m^2", "m^3") and abs(value) < 1e-2:  # areas and volumes in mm² and mm³
+        power = int(unit[-1])
+        return f"{float(f'{value * 1e3 ** power:.4g}'):g} mm{'²³'[power - 2]}"
+    if value == 0:
+        return f"0 {_UREG.Unit(unit):~P}"
+    compact = _UREG.Quantity(value, unit).to_compact()
+    return f"{float(f'{compact.magnitude:.4g}'):g} {compact.units:~P}"

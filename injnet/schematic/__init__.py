@@ -1,0 +1,41 @@
+"""Draw a circuit as an ISO 1219-1 fluid-power schematic: ``draw(circuit, "circuit.svg")``.
+
+Three steps, one module each: ``scene`` (what is shown: a symbol per component, a wire per
+connection, laid out by ``layout``, a layered graph layout on networkx), ``symbols`` (the
+catalogue of ISO 1219 and IEC symbols, as geometry) and ``render`` (matplotlib output).
+
+Why matplotlib and not schemdraw: schemdraw's elements are electrical (IEC/IEEE), with no
+fluid-power symbol, so every hydraulic symbol would be a custom element anyway, and its
+placement is sequential (one element after the other), while a circuit from YAML needs a
+global layout. Matplotlib is already a dependency, writes SVG with text kept as text, PNG
+and PDF from one figure, and draws a 60-component schematic in well under a second.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..core.circuit import Circuit
+from ..core.errors import InjnetError
+from .render import FORMATS, render
+from .scene import Scene, Symbol, Wire, build_scene
+
+__all__ = ["FORMATS", "Scene", "Symbol", "Wire", "build_scene", "draw"]
+
+
+def draw(circuit: Circuit, path: str | Path, expand: bool = False) -> Scene:
+    """Draw ``circuit`` to ``path`` (.svg, .png or .pdf); returns the scene that was drawn.
+
+    ``expand`` draws the components of subcircuit instances one by one instead of one block
+    per instance.
+    """
+    path = Path(path)
+    if path.suffix.lstrip(".").lower() not in FORMATS:
+        raise InjnetError(f"cannot draw to '{path}': the file name must end in "
+                          f"{', '.join('.' + f for f in FORMATS)}")
+    scene = build_scene(circuit, expand=expand)
+    try:
+        render(scene, path)
+    except OSError as err:
+        raise InjnetError(f"cannot write '{path}': {err.strerror or err}") from None
+    return scene

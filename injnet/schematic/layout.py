@@ -1,0 +1,548 @@
+"""Layered (Sugiyama) layout of a component network, with orthogonal wires.
+
+The network is a graph of component boxes and nets (a net of three or more ports is a node of
+its own; a net of two ports is an edge). The steps are the classic ones:
+
+1. layers: hydraulic flow runs left to right, supply to return (a longest path over the
+   directed flow graph, a -> b, with two-port parts turned round where that is how fluid
+   reaches them); mechanical, electrical and magnetic parts join the layer next to what
+   they hang on (breadth first), so a needle sits beside its seat;
+2. edges spanning several layers get dummy points, so no wire crosses a box;
+3. order within each layer: barycentre sweeps, keeping the order with the fewest crossings;
+4. ports on the side of their neighbour, in the neighbour's order;
+5. heights: each node is pulled to the median of its neighbours' ports, then the layer is
+   packed without overlap (a weighted isotonic regression with gaps);
+6. wires: between two layers each net gets a vertical track of its own; tracks are ordered
+   to cross few other stubs and never to run along another net.
+
+A pin ``(column, row)`` fixes a node's layer and its height (row * ROW_PITCH).
+Lengths in millimetres, y pointing down.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections import defaultdict, deque
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import networkx as nx
+import numpy as np
+
+from ..core.errors import CircuitError
+
+Point = tuple[float, float]
+Key = tuple[str, object]  # ("c", component), ("n", net index), ("d", dummy index)
+
+PORT_PITCH = 3.5  # vertical distance of two ports on one side of a body
+GAP = 5.0  # between two boxes of one column
+POINT_GAP = 2.5  # next to a wire point
+TRACK_PITCH = 2.5  # between two vertical tracks of a channel
+MIN_CHANNEL = 7.0
+ROW_PITCH = 20.0
+MARGIN = 6.0
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """A box to place: body size, the label below it, its ports (declared order) and, for
+    hydraulic ports, the flow sense: +1 flow leaves here (an outlet, a supply), -1 enters."""
+
+    width: float
+    height: float
+    label: tuple[float, float]
+    ports: tuple[str, ...]
+    flow: Mapping[str, int] = field(default_factory=dict)
+    supply: bool = False
+
+
+@dataclass(frozen=True)
+class NetSpec:
+    domain: str
+    members: tuple[tuple[str, str], ...]
+
+
+@dataclass
+class Placed:
+    center: Point  # of the body
+    body: tuple[float, float]
+    box: tuple[float, float, float, float]  # x0, y0, x1, y1 with the label
+    ports: dict[str, Point]
+    column: int
+
+
+@dataclass
+class Route:
+    net: int
+    segments: list[tuple[Point, Point]]
+    junctions: list[Point]
+
+
+@dataclass
+class Layout:
+    nodes: dict[str, Placed]
+    routes: list[Route]
+    size: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class _Link:
+    """One wire piece between adjacent layers: left end u, right end v."""
+
+    u: Key
+    v: Key
+    net: int
+    port_u: str | None
+    port_v: str | None
+
+
+def layout(nodes: Mapping[str, NodeSpec], nets: Sequence[NetSpec],
+           pins: Mapping[str, tuple[float, float]] | None = None) -> Layout:
+    pins = dict(pins or {})
+    graph = _graph(nodes, nets)
+    layer = _layers(graph, nodes, nets, pins)
+    links, levels = _split(graph, layer)
+    order = _order(levels, links, pins)
+    port_y, sides = _ports(nodes, links, order)
+    heights = {("c", n): max(spec.height, 2 * max((abs(y) for y in port_y[n].values()), default=0)
+                             + 4.0) for n, spec in nodes.items()}
+    y = _vertical(order, links, nodes, heights, port_y, pins)
+    return _place(order, links, nodes, heights, port_y, sides, y)
+
+
+def _graph(nodes: Mapping[str, NodeSpec], nets: Sequence[NetSpec]) -> nx.MultiGraph:
+    graph = nx.MultiGraph()
+    graph.add_nodes_from(("c", n) for n in nodes)
+    for i, net in enumerate(nets):
+        owners = [c for c, _ in net.members]
+        if len(net.members) == 2 and owners[0] != owners[1]:
+            (c1, p1), (c2, p2) = net.members
+            graph.add_edge(("c", c1), ("c", c2), net=i, ports={("c", c1): p1, ("c", c2): p2})
+        else:
+            graph.add_node(("n", i))
+            for c, p in net.members:
+                graph.add_edge(("c", c), ("n", i), net=i, ports={("c", c): p})
+    return graph
+
+
+def _flow_edges(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Sequence[NetSpec],
+                flipped: set[str]) -> nx.DiGraph:
+    """The directed hydraulic graph: supply -> ... -> return, a -> b through each part."""
+
+    def sense(key: Key, port: str) -> int:
+        s = nodes[key[1]].flow[port]
+        return -s if key[1] in flipped else s
+
+    flow = nx.DiGraph()
+    for u, v, data in graph.edges(data=True):
+        if nets[data["net"]].domain != "hydraulic":
+            continue
+        if v[0] == "n":
+            (c, port), = data["ports"].items()
+            flow.add_edge(*((c, v) if sense(c, port) > 0 else (v, c)))
+            continue
+        su, sv = sense(u, data["ports"][u]), sense(v, data["ports"][v])
+        if su == sv:  # both enter (a chamber on an inlet) or both leave: the one-port first
+            su = 1 if len(nodes[u[1]].flow) == 1 else -sv
+        flow.add_edge(*((u, v) if su > 0 else (v, u)))
+    return flow
+
+
+def _layers(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Sequence[NetSpec],
+            pins: Mapping[str, tuple[float, float]]) -> dict[Key, int]:
+    flipped: set[str] = set()
+    two_way = [n for n, s in nodes.items() if sorted(s.flow.values()) == [-1, 1]]
+    while True:
+        flow = _flow_edges(graph, nodes, nets, flipped)
+        supplies = [("c", n) for n, s in nodes.items() if s.supply and ("c", n) in flow]
+        seeds = supplies or [k for k in flow if flow.in_degree(k) == 0]
+        reached = set(seeds).union(*(nx.descendants(flow, s) for s in seeds))
+        turn = [n for n in two_way if n not in flipped and ("c", n) in flow
+                and ("c", n) not in reached
+                and any(s in reached for s in flow.successors(("c", n)))]
+        if not turn:
+            break
+        flipped.add(turn[0])
+    while not nx.is_directed_acyclic_graph(flow):  # a loop in the flow: cut it where it closes
+        flow.remove_edge(*nx.find_cycle(flow)[-1][:2])
+    layer: dict[Key, int] = {}
+    for key in nx.topological_sort(flow):
+        layer[key] = max((layer[p] + 1 for p in flow.predecessors(key)), default=0)
+    for key in flow:  # a start that is not a supply sits just before what it feeds
+        if flow.in_degree(key) == 0 and key not in supplies and flow.out_degree(key):
+            layer[key] = min(layer[s] for s in flow.successors(key)) - 1
+
+    # the rest, breadth first from what is placed (or from a source of each separate part)
+    for part in nx.connected_components(graph):
+        if not any(k in layer for k in part):
+            start = min(part, key=lambda k: (k[0] != "c" or not nodes[k[1]].supply, str(k)))
+            layer[start] = 0
+    queue = deque(sorted((k for k in layer), key=lambda k: layer[k]))
+    while queue:
+        key = queue.popleft()
+        for other in graph.neighbors(key):
+            if other in layer:
+                continue
+            taken = {layer[n] for n in graph.neighbors(other) if n in layer}
+            layer[other] = next(layer[key] + d for d in (1, -1, 2, -2, 3, 3, 4, -4, 5)
+                                if layer[key] + d not in taken)
+            queue.append(other)
+    _pull_together(graph, layer, free=set(graph) - set(flow) - {("c", n) for n in pins})
+    low = min(layer.values())
+    layer = {k: v - low for k, v in layer.items()}
+    for name, (column, _row) in pins.items():
+        layer[("c", name)] = int(round(column))
+    _separate(graph, layer, {("c", n) for n in pins})
+    return layer
+
+
+def _pull_together(graph: nx.MultiGraph, layer: dict[Key, int], free: set[Key]) -> None:
+    """Move each free node to the layer nearest its neighbours (least total edge span, never
+    sharing a neighbour's layer): a mass beside what it moves, its springs beside it."""
+    for _ in range(12):
+        moved = False
+        for key in sorted(free, key=str):
+            near = [layer[n] for n in graph.neighbors(key)]
+            if not near:
+                continue
+            options = [c for c in range(min(near) - 1, max(near) + 2) if c not in near]
+            best = min(options, key=lambda c: (sum(abs(c - n) for n in near), abs(c - layer[key])))
+            if best != layer[key]:
+                layer[key], moved = best, True
+        if not moved:
+            break
+
+
+def _separate(graph: nx.MultiGraph, layer: dict[Key, int], pinned: set[Key]) -> None:
+    """Neighbours never share a layer (a wire between them would have no channel)."""
+    for _ in range(4 * len(layer) + 4):
+        clash = next(((u, v) for u, v in graph.edges() if layer[u] == layer[v]), None)
+        if clash is None:
+            break
+        u, v = clash
+        if u in pinned and v in pinned:
+            raise CircuitError(f"layout: '{u[1]}' and '{v[1]}' are connected and pinned to "
+                               "the same column; give them different columns")
+        layer[v if v not in pinned else u] += 1
+    low = min(layer.values())
+    if low < 0:
+        for k in layer:
+            layer[k] -= low
+
+
+def _split(graph: nx.MultiGraph, layer: dict[Key, int]) -> tuple[list[_Link], list[list[Key]]]:
+    """Long edges as chains of dummy points; the branches of one net share theirs, so a net
+    runs as one bus line that its members leave where they sit."""
+    links: dict[_Link, None] = {}
+    extra: dict[Key, int] = {}
+    for index, (a, b, data) in enumerate(graph.edges(data=True)):
+        u, v = (a, b) if layer[a] < layer[b] else (b, a)
+        pu, pv = data["ports"].get(u), data["ports"].get(v)
+        owner = ("net", data["net"]) if "n" in (u[0], v[0]) else ("edge", index)
+        chain = [u]
+        for step in range(layer[u] + 1, layer[v]):
+            dummy = ("d", (owner, step))
+            extra[dummy] = step
+            chain.append(dummy)
+        chain.append(v)
+        for k, (left, right) in enumerate(itertools.pairwise(chain)):
+            links[_Link(left, right, data["net"], pu if k == 0 else None,
+                        pv if k == len(chain) - 2 else None)] = None
+    layer.update(extra)
+    levels: list[list[Key]] = [[] for _ in range(max(layer.values()) + 1)]
+    # initial order: depth first from the left, so what hangs together starts together
+    dfs_rank = {k: i for i, k in enumerate(nx.dfs_preorder_nodes(graph))}
+    for key, lev in sorted(layer.items(), key=lambda kv: dfs_rank.get(kv[0], len(dfs_rank))):
+        levels[lev].append(key)
+    return list(links), levels
+
+
+def _crossings(order: list[list[Key]], by_left: dict[int, list[_Link]]) -> int:
+    pos = {k: i for lev in order for i, k in enumerate(lev)}
+    total = 0
+    for links in by_left.values():
+        ends = sorted((pos[ln.u], pos[ln.v]) for ln in links)
+        right = [v for _, v in ends]
+        total += sum(1 for i, j in itertools.combinations(range(len(right)), 2)
+                     if right[i] > right[j] and ends[i][0] != ends[j][0])
+    return total
+
+
+def _order(levels: list[list[Key]], links: list[_Link],
+           pins: Mapping[str, tuple[float, float]]) -> list[list[Key]]:
+    left_of: dict[Key, list[Key]] = defaultdict(list)
+    right_of: dict[Key, list[Key]] = defaultdict(list)
+    by_left: dict[int, list[_Link]] = defaultdict(list)
+    layer = {k: i for i, lev in enumerate(levels) for k in lev}
+    for ln in links:
+        left_of[ln.v].append(ln.u)
+        right_of[ln.u].append(ln.v)
+        by_left[layer[ln.u]].append(ln)
+    order = [list(lev) for lev in levels]
+    best, best_cost = [list(lev) for lev in order], _crossings(order, by_left)
+    for sweep in range(12):
+        down = sweep % 2 == 0
+        indices = range(1, len(order)) if down else range(len(order) - 2, -1, -1)
+        for i in indices:
+            ref = {k: j for j, k in enumerate(order[i - 1 if down else i + 1])}
+            lev = order[i]
+            neighbours = left_of if down else right_of
+
+            def barycentre(key: Key, place: int, ref=ref, neighbours=neighbours) -> float:
+                if key[0] == "c" and key[1] in pins:
+                    return float(pins[key[1]][1])  # a pinned row ranks as that index
+                near = [ref[n] for n in neighbours[key] if n in ref]
+                return sum(near) / len(near) if near else place
+
+            order[i] = [k for _, _, k in sorted((barycentre(k, j), j, k) for j, k in enumerate(lev))]
+        cost = _crossings(order, by_left)
+        if cost < best_cost:
+            best, best_cost = [list(lev) for lev in order], cost
+    return best
+
+
+def _ports(nodes: Mapping[str, NodeSpec], links: list[_Link], order: list[list[Key]]
+           ) -> tuple[dict[str, dict[str, float]], dict[str, dict[str, str]]]:
+    """Each connected port's side ("left", "right": where its wire goes) and its vertical
+    offset from the body centre, in the order of what it leads to."""
+    pos = {k: i for lev in order for i, k in enumerate(lev)}
+    entries: dict[str, dict[str, list[tuple[int, int, str]]]] = {
+        n: {"left": [], "right": []} for n in nodes}
+    for ln in links:
+        for key, port, side, other in ((ln.u, ln.port_u, "right", ln.v),
+                                       (ln.v, ln.port_v, "left", ln.u)):
+            if port is not None:
+                entries[key[1]][side].append((pos[other], nodes[key[1]].ports.index(port), port))
+    offsets: dict[str, dict[str, float]] = {n: {} for n in nodes}
+    sides: dict[str, dict[str, str]] = {n: {} for n in nodes}
+    for name, both in entries.items():
+        for side, found in both.items():
+            found.sort()
+            for k, (_, _, port) in enumerate(found):
+                offsets[name][port] = (k - (len(found) - 1) / 2) * PORT_PITCH
+                sides[name][port] = side
+    return offsets, sides
+
+
+def _extent(key: Key, nodes: Mapping[str, NodeSpec], heights: dict[Key, float]) -> tuple[float, float]:
+    """(above, below) the reference line of a node: its body centre, or its wire."""
+    if key[0] != "c":
+        return 0.0, 0.0
+    h = heights[key]
+    return h / 2, h / 2 + nodes[key[1]].label[1]
+
+
+def _isotonic(desired: np.ndarray, weights: np.ndarray, gaps: np.ndarray) -> np.ndarray:
+    """Positions closest to ``desired`` (weighted least squares) with y[k+1] - y[k] >= gaps[k]:
+    pool adjacent violators on the gap-free coordinates."""
+    offset = np.concatenate(([0.0], np.cumsum(gaps)))
+    target = desired - offset
+    blocks: list[list[float]] = []  # [value, weight, count]
+    for t, w in zip(target, weights):
+        blocks.append([t, w, 1])
+        while len(blocks) > 1 and blocks[-2][0] > blocks[-1][0]:
+            v2, w2, n2 = blocks.pop()
+            v1, w1, n1 = blocks.pop()
+            blocks.append([(v1 * w1 + v2 * w2) / (w1 + w2), w1 + w2, n1 + n2])
+    z = np.concatenate([np.full(int(n), v) for v, _, n in blocks])
+    return z + offset
+
+
+def _vertical(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, NodeSpec],
+              heights: dict[Key, float], port_y: dict[str, dict], pins: Mapping) -> dict[Key, float]:
+    def offset(key: Key, port: str | None) -> float:
+        return port_y[key[1]][port] if port is not None else 0.0
+
+    ends: dict[Key, list[tuple[Key, float, float, bool]]] = defaultdict(list)
+    for ln in links:  # (other node, own port offset, other port offset, other is on the left)
+        ends[ln.u].append((ln.v, offset(ln.u, ln.port_u), offset(ln.v, ln.port_v), False))
+        ends[ln.v].append((ln.u, offset(ln.v, ln.port_v), offset(ln.u, ln.port_u), True))
+    gaps = []
+    for lev in order:
+        g = []
+        for a, b in itertools.pairwise(lev):
+            space = GAP if a[0] == "c" and b[0] == "c" else POINT_GAP
+            g.append(_extent(a, nodes, heights)[1] + _extent(b, nodes, heights)[0] + space)
+        gaps.append(np.array(g))
+    y: dict[Key, float] = {}
+    for lev, g in zip(order, gaps):
+        for key, pos in zip(lev, np.concatenate(([0.0], np.cumsum(g)))):
+            y[key] = float(pos)
+    pinned = {("c", n): r * ROW_PITCH for n, (_, r) in pins.items()}
+    passes = ["left", "right"] * 5 + ["both", "both"]
+    for sweep in passes:
+        indices = range(len(order)) if sweep != "right" else range(len(order) - 1, -1, -1)
+        for i in indices:
+            lev = order[i]
+            desired, weights = [], []
+            for key in lev:
+                near = [y[o] + oo - own for o, own, oo, on_left in ends[key]
+                        if sweep == "both" or on_left == (sweep == "left")]
+                if key in pinned:
+                    desired.append(pinned[key])
+                    weights.append(1e6)
+                else:
+                    desired.append(float(np.median(near)) if near else y[key])
+                    weights.append(1.0 if near else 0.1)
+            new = _isotonic(np.array(desired), np.array(weights), gaps[i])
+            for key, value in zip(lev, new):
+                y[key] = float(value)
+    _straighten(order, links, gaps, y, offset)
+    return y
+
+
+def _straighten(order: list[list[Key]], links: list[_Link], gaps: list[np.ndarray],
+                y: dict[Key, float], offset) -> None:
+    """Put the dummy points of each long wire on one height where the columns leave room:
+    in line with one of its ends, else with the median of its points."""
+    where = {k: (i, j) for i, lev in enumerate(order) for j, k in enumerate(lev)}
+    after: dict[Key, _Link] = {}
+    for ln in links:  # along a shared bus, follow the next point rather than a branch
+        if ln.u[0] == "d" and (ln.u not in after or ln.v[0] == "d"):
+            after[ln.u] = ln
+    for first in (ln for ln in links if ln.u[0] != "d" and ln.v[0] == "d"):
+        chain, ln = [], first
+        while ln.v[0] == "d":
+            chain.append(ln.v)
+            ln = after[ln.v]
+        candidates = [y[first.u] + offset(first.u, first.port_u), y[ln.v] + offset(ln.v, ln.port_v),
+                      float(np.median([y[d] for d in chain]))]
+        for target in candidates:
+            if all(_room(order, gaps, y, where[d], target) for d in chain):
+                for d in chain:
+                    y[d] = target
+                break
+
+
+def _room(order: list[list[Key]], gaps: list[np.ndarray], y: dict[Key, float],
+          at: tuple[int, int], target: float) -> bool:
+    i, j = at
+    lev = order[i]
+    above = j == 0 or target - y[lev[j - 1]] >= gaps[i][j - 1] - 1e-9
+    below = j == len(lev) - 1 or y[lev[j + 1]] - target >= gaps[i][j] - 1e-9
+    return above and below
+
+
+def _place(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, NodeSpec],
+           heights: dict[Key, float], port_y: dict[str, dict[str, float]],
+           sides: dict[str, dict[str, str]], y: dict[Key, float]) -> Layout:
+    layer = {k: i for i, lev in enumerate(order) for k in lev}
+    top = min(y[k] - _extent(k, nodes, heights)[0] for k in y) - MARGIN
+    y = {k: v - top for k, v in y.items()}
+
+    def attach_y(key: Key, port: str | None) -> float:
+        return y[key] + (port_y[key[1]][port] if port is not None else 0.0)
+
+    def box_width(key: Key) -> float:
+        return max(nodes[key[1]].width, nodes[key[1]].label[0]) if key[0] == "c" else 0.0
+
+    # nets in each channel, with their left and right stub heights
+    one_sided = {k for k in layer if k[0] == "n"
+                 and len({ln.u == k for ln in links if k in (ln.u, ln.v)}) == 1}
+    channels: list[dict[int, list[list[tuple[Key, str | None, float]]]]] = [
+        defaultdict(lambda: [[], []]) for _ in order]
+    for ln in links:
+        group = channels[layer[ln.u]][ln.net]
+        group[0].append((ln.u, ln.port_u, attach_y(ln.u, ln.port_u)))
+        group[1].append((ln.v, ln.port_v, attach_y(ln.v, ln.port_v)))
+    tracks: list[dict[int, int]] = []
+    for channel in channels:
+        for group in channel.values():  # one stub per end point; a one-sided net has none
+            for s in (0, 1):
+                group[s] = [e for e in dict.fromkeys(group[s]) if e[0] not in one_sided]
+        tracks.append(_tracks(channel))
+    widths = [max((box_width(k) for k in lev), default=0.0) for lev in order]
+    centers, x = [], MARGIN
+    for i, w in enumerate(widths):
+        centers.append(x + w / 2)
+        x += w + max(MIN_CHANNEL, (len(tracks[i]) + 1) * TRACK_PITCH)
+    total_width = x - max(MIN_CHANNEL, (len(tracks[-1]) + 1) * TRACK_PITCH) + MARGIN
+
+    placed: dict[str, Placed] = {}
+    for key in layer:
+        if key[0] != "c":
+            continue
+        spec, cx, cy, h = nodes[key[1]], centers[layer[key]], y[key], heights[key]
+        w = box_width(key)
+        half = {"left": -spec.width / 2, "right": spec.width / 2}
+        ports = {p: (cx + half[sides[key[1]][p]], cy + dy) for p, dy in port_y[key[1]].items()}
+        placed[key[1]] = Placed((cx, cy), (spec.width, h),
+                                (cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2 + spec.label[1]),
+                                ports, layer[key])
+
+    def attach_x(key: Key, port: str | None) -> float:
+        return placed[key[1]].ports[port][0] if port is not None else centers[layer[key]]
+
+    segments: dict[int, list[tuple[Point, Point]]] = defaultdict(list)
+    for i, channel in enumerate(channels):
+        edge = centers[i] + widths[i] / 2
+        for net, (lefts, rights) in channel.items():
+            if net not in tracks[i]:
+                (u, pu, yu), (v, pv, yv) = lefts[0], rights[0]
+                segments[net].append(((attach_x(u, pu), yu), (attach_x(v, pv), yv)))
+                continue
+            xt = edge + (tracks[i][net] + 1) * TRACK_PITCH
+            ys = [e[2] for e in lefts + rights]
+            segments[net].append(((xt, min(ys)), (xt, max(ys))))
+            for key, port, ye in lefts:
+                segments[net].append(((attach_x(key, port), ye), (xt, ye)))
+            for key, port, ye in rights:
+                segments[net].append(((xt, ye), (attach_x(key, port), ye)))
+    routes = [Route(net, segs, _junctions(segs)) for net, segs in sorted(segments.items())]
+    height = max(b.box[3] for b in placed.values()) + MARGIN
+    return Layout(placed, routes, (total_width, height))
+
+
+def _tracks(channel: dict[int, list[list[tuple[Key, str | None, float]]]]) -> dict[int, int]:
+    """A track index for each net that needs a vertical piece, ordered for few crossings."""
+    need = [net for net, (lefts, rights) in channel.items()
+            if not (len(lefts) == 1 and len(rights) == 1 and abs(lefts[0][2] - rights[0][2]) < 1e-6)]
+    if not need:
+        return {}
+    span = {n: (min(e[2] for e in sum(channel[n], [])), max(e[2] for e in sum(channel[n], [])))
+            for n in need}
+    left_ys = {n: [e[2] for e in channel[n][0]] for n in need}
+    right_ys = {n: [e[2] for e in channel[n][1]] for n in need}
+
+    def inside(ys: list[float], s: tuple[float, float]) -> int:
+        return sum(1 for v in ys if s[0] - 1e-6 <= v <= s[1] + 1e-6)
+
+    def cost(a: int, b: int) -> float:
+        """Cost of a's track left of b's: stubs crossing trunks, and runs along each other."""
+        along = sum(1 for v in left_ys[b] for w in right_ys[a] if abs(v - w) < 1e-6)
+        return inside(left_ys[b], span[a]) + inside(right_ys[a], span[b]) + 1000 * along
+
+    order = sorted(need, key=lambda n: (np.mean(left_ys[n] or [0]) - np.mean(right_ys[n] or [0]),
+                                        span[n][0]))
+    improved = True
+    while improved:
+        improved = False
+        for k in range(len(order) - 1):
+            a, b = order[k], order[k + 1]
+            if cost(b, a) < cost(a, b):
+                order[k], order[k + 1] = b, a
+                improved = True
+    return {net: k for k, net in enumerate(order)}
+
+
+def _junctions(segments: list[tuple[Point, Point]]) -> list[Point]:
+    """Points where three or more wire ends of one net meet (a T counts its through line)."""
+    def key(p: Point) -> tuple[float, float]:
+        return round(p[0], 6), round(p[1], 6)
+
+    degree: dict[tuple[float, float], int] = defaultdict(int)
+    for a, b in segments:
+        degree[key(a)] += 1
+        degree[key(b)] += 1
+    for p in list(degree):
+        for a, b in segments:
+            if key(a) != p and key(b) != p and _on_segment(p, a, b):
+                degree[p] += 2
+    return [p for p, d in degree.items() if d >= 3]
+
+
+def _on_segment(p: Point, a: Point, b: Point) -> bool:
+    (x, y), (x1, y1), (x2, y2) = p, a, b
+    if abs(x1 - x2) < 1e-6:
+        return abs(x - x1) < 1e-6 and min(y1, y2) - 1e-6 <= y <= max(y1, y2) + 1e-6
+    return abs(y - y1) < 1e-6 and abs(y1 - y2) < 1e-6 and min(x1, x2) - 1e-6 <= x <= max(x1, x2) + 1e-6

@@ -1,0 +1,401 @@
+"""The symbol catalogue: which ISO 1219-1 symbol each component type gets, and its geometry.
+
+A component type maps to a *kind* of symbol and to the parameters its label shows (kept here,
+so that components carry no drawing code; a type missing from the table gets a labelled box
+and its given parameters). The geometry of a kind is a list of primitives in millimetres,
+local to the symbol body (origin at its centre, y pointing down), built for the sides the
+layout gave its ports: the renderer only translates and strokes them.
+
+Conventions: hydraulic symbols after ISO 1219-1 (pump/source circle with a filled triangle,
+open tank, throttle arcs, ball or cone on a seat, accumulator-like capsule, cylinder with rod,
+solenoid box with a diagonal, pressure gauge); mechanical parts after the usual mechanics
+sketch (mass block, zigzag spring, dashpot, end stop, hatched frame); electrical parts after
+IEC 60617 (resistor box, coil humps, plate capacitor, earth); magnetic parts as filled flux
+tubes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from ..core.component import Component
+from ..core.declarations import Parameter, Ref, Table
+from ..core.units import engineering
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Stroke:
+    """A polyline (closed if ``closed``), drawn with the body line or filled."""
+
+    points: tuple[Point, ...]
+    closed: bool = False
+    fill: str | None = None  # None, "black", "grey", "white"
+    width: float = 1.0  # relative to the body line
+    dashed: bool = False
+
+
+@dataclass(frozen=True)
+class Circle:
+    center: Point
+    radius: float
+    fill: str | None = None
+
+
+@dataclass(frozen=True)
+class Glyph:
+    """A short text inside a symbol (e.g. "M" of a mass)."""
+
+    at: Point
+    text: str
+
+
+Primitive = Stroke | Circle | Glyph
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A symbol: body size [mm] and the function drawing it for given port sides."""
+
+    width: float
+    height: float
+    draw: Callable[[float, float, dict[str, Point]], list[Primitive]]
+
+
+def _box(w: float, h: float, fill: str | None = None, width: float = 1.0) -> Stroke:
+    return Stroke(((-w / 2, -h / 2), (w / 2, -h / 2), (w / 2, h / 2), (-w / 2, h / 2)),
+                  closed=True, fill=fill, width=width)
+
+
+def _arc(cx: float, cy: float, r: float, start: float, stop: float, n: int = 14) -> tuple:
+    """Points on a circular arc, angles in degrees (y down: 90 deg points down)."""
+    return tuple((cx + r * math.cos(math.radians(start + (stop - start) * k / n)),
+                  cy + r * math.sin(math.radians(start + (stop - start) * k / n)))
+                 for k in range(n + 1))
+
+
+def _through(w: float) -> Stroke:
+    return Stroke(((-w / 2, 0), (w / 2, 0)))
+
+
+def _side(ports: dict[str, Point], names: tuple[str, ...], default: float) -> float:
+    """-1 if the first named port present sits on the left, +1 on the right."""
+    for name in names:
+        if name in ports:
+            return -1.0 if ports[name][0] < 0 else 1.0
+    return default
+
+
+def _source(w, h, ports):
+    s = _side(ports, ("port",), 1.0)
+    r = 4.0
+    tip = (s * r * 0.95, 0.0)
+    return [Circle((0, 0), r), Stroke((tip, (s * 0.8, -2.2), (s * 0.8, 2.2)), closed=True,
+                                      fill="black")]
+
+
+def _flow_source(w, h, ports):
+    return [*_source(w, h, ports), Stroke(((-3.5, 3.5), (3.5, -3.5)), width=0.8),
+            Stroke(((3.5, -3.5), (1.6, -3.2), (3.2, -1.6)), closed=True, fill="black")]
+
+
+def _tank(w, h, ports):
+    s = _side(ports, ("port",), -1.0)
+    return [Stroke(((s * w / 2, 0), (0, 0), (0, 3.2))),
+            Stroke(((-4, 0.8), (-4, 4), (4, 4), (4, 0.8)), width=1.2)]
+
+
+def _orifice(w, h, ports, variable: bool = False):
+    out = [_through(w), Stroke(_arc(0, -5.2, 4.0, 45, 135)), Stroke(_arc(0, 5.2, 4.0, -45, -135))]
+    if variable:
+        out += [Stroke(((-3.6, 3.6), (3.6, -3.6)), width=0.8),
+                Stroke(((3.6, -3.6), (1.6, -3.3), (3.3, -1.6)), closed=True, fill="black")]
+    return out
+
+
+def _laminar(w, h, ports):
+    # a long narrow passage: two close walls along the line
+    return [_through(w), Stroke(((-4, -1.3), (4, -1.3)), width=1.4),
+            Stroke(((-4, 1.3), (4, 1.3)), width=1.4)]
+
+
+def _seat(s: float) -> Stroke:
+    """The V of a valve seat, opening towards side ``s`` (ISO 1219 check-valve seat)."""
+    return Stroke(((s * 1.0, -3.2), (-s * 1.8, 0), (s * 1.0, 3.2)), width=1.2)
+
+
+def _actuated(ports) -> list[Primitive]:
+    """The dashed stub of a valve's mechanical actuation, to its flange port."""
+    if "flange" not in ports:
+        return []
+    x, y = ports["flange"]
+    return [Stroke(((x, y), (x * 0.55, y), (x * 0.55, 0), (0, 0)), dashed=True, width=0.7)]
+
+
+def _ball_valve(w, h, ports):
+    s = _side(ports, ("a",), -1.0)
+    return [Stroke(((-w / 2, 0), (-s * 1.8, 0))), Stroke(((s * 2.2, 0), (w / 2, 0))),
+            _seat(-s), Circle((s * 0.6, 0), 2.0, fill="white"), *_actuated(ports)]
+
+
+def _cone_valve(w, h, ports):
+    s = _side(ports, ("a",), -1.0)
+    return [Stroke(((-w / 2, 0), (w / 2, 0))), _seat(-s),
+            Stroke(((-s * 0.9, 0), (s * 2.6, -2.4), (s * 2.6, 2.4)), closed=True, fill="white"),
+            *_actuated(ports)]
+
+
+def _plate_valve(w, h, ports):
+    s = _side(ports, ("a",), -1.0)
+    return [Stroke(((-w / 2, 0), (w / 2, 0))),
+            Stroke(((-s * 1.2, -3.2), (-s * 1.2, -1.0)), width=1.2),
+            Stroke(((-s * 1.2, 3.2), (-s * 1.2, 1.0)), width=1.2),
+            Stroke(((s * 0.2, -2.6), (s * 0.2, 2.6)), width=2.2), *_actuated(ports)]
+
+
+def _chamber(w, h, ports, gauge: bool = False):
+    r = 3.0
+    top = -h / 2 + (6.0 if gauge else 0.0)
+    outline = (*_arc(0, top + r, r, 180, 360), *_arc(0, h / 2 - r, r, 0, 180))
+    out: list[Primitive] = [Stroke(outline, closed=True, width=1.1)]
+    for x, y in ports.values():
+        out.append(Stroke(((x, y), (math.copysign(r, x), y))))
+    if gauge:  # ISO 1219 pressure gauge on the chamber: where the result is reported
+        gy = -h / 2 + 2.6
+        out += [Stroke(((0, gy + 2.4), (0, top))), Circle((0, gy), 2.4, fill="white"),
+                Stroke(((-1.5, gy + 1.5), (1.5, gy - 1.5)), width=0.7),
+                Stroke(((1.5, gy - 1.5), (0.4, gy - 1.1), (1.1, gy - 0.4)), closed=True,
+                       fill="black")]
+    return out
+
+
+def _piston(w, h, ports):
+    s = _side(ports, ("flange",), 1.0)  # the rod leaves towards the flange
+    out: list[Primitive] = [_box(9, 6, width=1.1), Stroke(((-s * 0.5, -3), (-s * 0.5, 3)), width=2),
+                            Stroke(((-s * 0.5, 0), (s * w / 2, 0)), width=1.6)]
+    if "port" in ports:
+        x, y = ports["port"]
+        out.append(Stroke(((x, y), (math.copysign(4.5, x), y))))
+    if "flange" in ports:
+        x, y = ports["flange"]
+        out.append(Stroke(((x, y), (x, 0)), dashed=True, width=0.7))
+    return out
+
+
+def _pipe(w, h, ports):
+    return [_through(w), Stroke(((-6, -1.6), (6, -1.6)), width=1.1),
+            Stroke(((-6, 1.6), (6, 1.6)), width=1.1), Stroke(((-6, -1.6), (-6, 1.6)), width=0.7),
+            Stroke(((6, -1.6), (6, 1.6)), width=0.7)]
+
+
+def _mass(w, h, ports):
+    return [_box(8, 6, fill="grey", width=1.2), Glyph((0, 0), "m")]
+
+
+def _spring(w, h, ports):
+    zig = [(-w / 2, 0), (-4, 0)]
+    zig += [(-4 + 8 * (k + 0.5) / 6, -2.5 if k % 2 == 0 else 2.5) for k in range(6)]
+    return [Stroke((*zig, (4, 0), (w / 2, 0)))]
+
+
+def _damper(w, h, ports):
+    return [Stroke(((-w / 2, 0), (-1, 0))), Stroke(((-1, -2.2), (-1, 2.2)), width=1.6),
+            Stroke(((3.5, -3), (-2.5, -3), (-2.5, 3), (3.5, 3))), Stroke(((3.5, -3), (3.5, 3))),
+            Stroke(((3.5, 0), (w / 2, 0)))]
+
+
+def _stop(w, h, ports):
+    return [Stroke(((-w / 2, 0), (-1.2, 0))), Stroke(((-1.2, -3), (-1.2, 3)), width=1.8),
+            Stroke(((1.2, -3), (1.2, 3)), width=1.8), Stroke(((1.2, 0), (w / 2, 0)))]
+
+
+def _rod(w, h, ports):
+    return [Stroke(((-w / 2, 0), (w / 2, 0))), _box(9, 2.2, fill="grey")]
+
+
+def _frame(w, h, ports):
+    s = _side(ports, ("flange", "m", "pin"), 1.0)
+    out: list[Primitive] = [Stroke(((s * w / 2, 0), (0, 0))), Stroke(((0, -3.5), (0, 3.5)), width=1.4)]
+    out += [Stroke(((0, -3 + 1.5 * k), (-s * 1.6, -1.8 + 1.5 * k)), width=0.7) for k in range(5)]
+    return out
+
+
+def _force(w, h, ports, text: str = "F"):
+    s = _side(ports, ("flange",), 1.0)
+    return [Stroke(((-s * 4, 0), (s * w / 2, 0))),
+            Stroke(((s * 3.5, 0), (s * 1.5, -1.4), (s * 1.5, 1.4)), closed=True, fill="black"),
+            Glyph((-s * 1.5, -2.6), text)]
+
+
+def _solenoid(w, h, ports):
+    return [_box(8, 8, width=1.1), Stroke(((-4, 4), (4, -4)))]
+
+
+def _piezo(w, h, ports):
+    return [_box(8, 8, width=1.1), *(Stroke(((-3 + 1.2 * k, -4), (-3 + 1.2 * k, 4)), width=0.6)
+                                     for k in range(6))]
+
+
+def _coil(w, h, ports):
+    loops: list[Point] = [(-w / 2, 0)]
+    for k in range(4):
+        loops += _arc(-3 + 2 * k, 0, 1.0, 180, 360, 8)
+    return [Stroke((*loops, (w / 2, 0)))]
+
+
+def _resistor(w, h, ports):
+    return [_through(w), _box(7, 2.6, fill="white")]
+
+
+def _capacitor(w, h, ports):
+    return [Stroke(((-w / 2, 0), (-0.8, 0))), Stroke(((-0.8, -3), (-0.8, 3)), width=1.6),
+            Stroke(((0.8, -3), (0.8, 3)), width=1.6), Stroke(((0.8, 0), (w / 2, 0)))]
+
+
+def _voltage_source(w, h, ports):
+    return [_through(w), Circle((0, 0), 3.5, fill="white"), Stroke(((0, -3.5), (0, 3.5)))]
+
+
+def _current_source(w, h, ports):
+    return [_through(w), Circle((0, 0), 3.5, fill="white"), Stroke(((-3.5, 0), (3.5, 0))),
+            Stroke(((0, -3.5), (0, 3.5)))]
+
+
+def _driver(w, h, ports):
+    pulse = ((-4, 2), (-3, 2), (-3, -2.6), (-1.6, -2.6), (-1.6, -1.2), (2.6, -1.2), (2.6, 2),
+             (4, 2))
+    return [_box(11, 7, width=1.1), Stroke(pulse, width=0.8)]
+
+
+def _earth(w, h, ports):
+    s = _side(ports, ("pin", "m"), 1.0)
+    return [Stroke(((s * w / 2, 0), (0, 0), (0, 1))), Stroke(((-3, 1), (3, 1)), width=1.2),
+            Stroke(((-2, 2.2), (2, 2.2)), width=1.2), Stroke(((-1, 3.4), (1, 3.4)), width=1.2)]
+
+
+def _flux_tube(w, h, ports):
+    return [_through(w), _box(7, 3, fill="grey")]
+
+
+def _air_gap(w, h, ports):
+    return [Stroke(((-w / 2, 0), (-1, 0))), _box(1.2, 6, fill="grey"),
+            Stroke(((1, 0), (w / 2, 0))), Stroke(((1.8, -3), (1.8, 3)), width=2.0)]
+
+
+def _plain(w, h, ports):
+    return [_box(w, h, width=1.0)]
+
+
+KINDS: dict[str, Kind] = {
+    "pressure_source": Kind(10, 10, _source),
+    "flow_source": Kind(10, 10, _flow_source),
+    "tank": Kind(10, 9, _tank),
+    "orifice": Kind(10, 8, _orifice),
+    "variable_orifice": Kind(10, 9, lambda w, h, p: _orifice(w, h, p, variable=True)),
+    "laminar": Kind(10, 6, _laminar),
+    "ball_valve": Kind(10, 8, _ball_valve),
+    "cone_valve": Kind(10, 8, _cone_valve),
+    "plate_valve": Kind(10, 8, _plate_valve),
+    "chamber": Kind(8, 12, _chamber),
+    "chamber_gauge": Kind(8, 18, lambda w, h, p: _chamber(w, h, p, gauge=True)),
+    "piston": Kind(14, 8, _piston),
+    "pipe": Kind(16, 6, _pipe),
+    "mass": Kind(10, 8, _mass),
+    "spring": Kind(12, 6, _spring),
+    "damper": Kind(12, 7, _damper),
+    "stop": Kind(10, 7, _stop),
+    "rod": Kind(12, 4, _rod),
+    "frame": Kind(8, 8, _frame),
+    "force": Kind(10, 6, _force),
+    "position": Kind(10, 6, lambda w, h, p: _force(w, h, p, "x")),
+    "solenoid": Kind(12, 10, _solenoid),
+    "piezo": Kind(12, 10, _piezo),
+    "coil": Kind(12, 5, _coil),
+    "resistor": Kind(10, 4, _resistor),
+    "capacitor": Kind(10, 7, _capacitor),
+    "voltage_source": Kind(10, 8, _voltage_source),
+    "current_source": Kind(10, 8, _current_source),
+    "driver": Kind(13, 9, _driver),
+    "earth": Kind(8, 7, _earth),
+    "flux_tube": Kind(10, 5, _flux_tube),
+    "air_gap": Kind(10, 7, _air_gap),
+    "box": Kind(14, 8, _plain),
+    "block": Kind(20, 12, _plain),
+}
+
+#: component type -> (symbol kind, parameters its label shows)
+CATALOGUE: dict[str, tuple[str, tuple[str, ...]]] = {
+    "pressure_source": ("pressure_source", ("p",)),
+    "flow_source": ("flow_source", ("mdot",)),
+    "tank": ("tank", ("p",)),
+    "orifice": ("orifice", ("d", "area", "n")),
+    "cavitating_orifice": ("orifice", ("d", "n")),
+    "laminar_leak": ("laminar", ("d", "gap", "length", "K_L")),
+    "nozzle_holes": ("variable_orifice", ("n", "d")),
+    "seat_valve": ("plate_valve", ("d",)),
+    "ball_poppet": ("ball_valve", ("D_b", "D_S")),
+    "cone_poppet": ("cone_valve", ("D_seat", "alpha")),
+    "chamber": ("chamber", ("volume",)),
+    "piston": ("piston", ("D_p", "D_r")),
+    "pipe": ("pipe", ("L", "d", "N")),
+    "mass": ("mass", ("m",)),
+    "spring": ("spring", ("k", "preload")),
+    "damper": ("damper", ("c",)),
+    "contact": ("stop", ("gap", "k")),
+    "rod": ("rod", ("l0", "A")),
+    "fixed": ("frame", ()),
+    "force_source": ("force", ("F",)),
+    "position_source": ("position", ("x",)),
+    "solenoid": ("solenoid", ("N", "R")),
+    "piezo_stack": ("piezo", ("N", "C")),
+    "coil": ("coil", ("N", "R")),
+    "resistor": ("resistor", ("R",)),
+    "capacitor": ("capacitor", ("C",)),
+    "voltage_source": ("voltage_source", ("V",)),
+    "current_source": ("current_source", ("I",)),
+    "peak_and_hold": ("driver", ("i_peak", "i_hold", "ET")),
+    "voltage_pulse": ("driver", ("V_max", "t_hold")),
+    "ground": ("earth", ()),
+    "magnetic_ground": ("earth", ()),
+    "reluctance": ("flux_tube", ("R", "area")),
+    "radial_gap": ("air_gap", ("t",)),
+    "axial_gap": ("air_gap", ("g0", "A")),
+}
+
+
+def symbol_kind(component: Component) -> str:
+    return CATALOGUE.get(component.type_name, ("box", ()))[0]
+
+
+def key_parameters(component: Component, limit: int = 3) -> list[str]:
+    """The label's parameter texts, e.g. ["⌀249 µm"] for an orifice, in engineering units.
+
+    Listed parameters are shown when given and different from their default; a type outside
+    the catalogue shows its first given parameters.
+    """
+    known = CATALOGUE.get(component.type_name)
+    names = known[1] if known else tuple(component.parameters)
+    texts = []
+    for name in names:
+        par = component.parameters.get(name)
+        if par is None or name not in component.values:
+            continue
+        value = component.values[name]
+        if isinstance(value, float) and par.default is not None and value == par.default:
+            continue
+        texts.append(_parameter_text(name, par, value))
+    return texts[:limit]
+
+
+def _parameter_text(name: str, par: Parameter, value: object) -> str:
+    if isinstance(value, Ref):
+        return f"{name} = {value.target}"
+    if isinstance(value, Table):
+        return f"{name} curve" if par.curve else f"{name}(t)"
+    shown = engineering(float(value), par.unit)
+    if "diameter" in par.description:
+        return f"⌀{shown}" if name == "d" else f"{name} ⌀{shown}"
+    return f"{name} {shown}"
