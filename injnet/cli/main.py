@@ -128,6 +128,18 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_draw(args: argparse.Namespace) -> int:
+    from ..api import load_circuit
+    from ..schematic import draw
+
+    circuit = load_circuit(args.file)
+    out = args.out or f"{circuit.name}.svg"
+    scene = draw(circuit, out, expand=args.expand)
+    print(f"{circuit.name}: {len(scene.symbols)} symbols, {len(scene.wires)} connections; "
+          f"wrote {out}")
+    return 0
+
+
 def _cmd_check(args: argparse.Namespace) -> int:
     from ..api import compile_circuit, load_circuit
 
@@ -246,6 +258,14 @@ def build_parser() -> argparse.ArgumentParser:
                                           "file's nozzle)")
     _add_run_options(noz, "nozzle", "the injection-rate traces", "driver.ET=2ms")
     noz.set_defaults(run=_cmd_nozzle)
+    drw = sub.add_parser("draw", help="draw a circuit as an ISO 1219 schematic",
+                         description="Draw a circuit as an ISO 1219-1 fluid-power diagram.")
+    drw.add_argument("file", help="circuit YAML file")
+    drw.add_argument("-o", "--out", help="image file: .svg, .png or .pdf (default: "
+                                         "<circuit>.svg)")
+    drw.add_argument("--expand", action="store_true",
+                     help="draw the parts of subcircuits instead of one block each")
+    drw.set_defaults(run=_cmd_draw)
     chk = sub.add_parser("check", help="compile a circuit and report its equations",
                          description="Compile a circuit and report its DAE and any problem.")
     chk.add_argument("file", help="circuit YAML file")

@@ -29,7 +29,8 @@ from ..core.units import to_si
 _TOP = {"circuit": "name of the circuit", "description": "free text",
         "fluid": "the working fluid", "components": "the components by name",
         "connections": "lists of ports joined into one node", "simulation": "run settings",
-        "report": "what the results mean: roles of components for summaries"}
+        "report": "what the results mean: roles of components for summaries",
+        "layout": "schematic hints: component -> [column, row] it is drawn at"}
 SIMULATION_KEYS = {"t_end": "s", "dt": "s", "rtol": "1", "max_step": "s", "initialize": ""}
 
 
@@ -148,6 +149,8 @@ def parse_circuit(text: str, source: str = "<string>") -> Circuit:
             message = err.message if isinstance(err, InjnetError) else str(err)
             raise CircuitError(f"report: {message}", at(_line_of(data, "report", 1))) from None
 
+    circuit.layout = _layout(data.get("layout") or {}, circuit, at, _line_of(data, "layout", 1))
+
     simulation = data.get("simulation") or {}
     if not isinstance(simulation, dict):
         raise CircuitError("'simulation' is a mapping, e.g. {t_end: 5 ms}",
@@ -168,6 +171,27 @@ def parse_circuit(text: str, source: str = "<string>") -> Circuit:
         except InjnetError as err:
             raise CircuitError(f"simulation.{key}: {err.message}", at(line)) from None
     return circuit
+
+
+def _layout(spec: Any, circuit: Circuit, at, line: int) -> dict[str, tuple[float, float]]:
+    """``layout: {rail: [0, 0]}``: the schematic column and row a component is pinned to."""
+    if not isinstance(spec, dict):
+        raise CircuitError("'layout' maps components to [column, row], e.g. {rail: [0, 0]}",
+                           at(line))
+    pins = {}
+    for name, place in spec.items():
+        where = at(_line_of(spec, name, line))
+        if name not in circuit.components:
+            raise CircuitError(f"layout: no component '{name}'"
+                               f"{suggest(str(name), circuit.components)}", where)
+        if (not isinstance(place, list) or len(place) != 2
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in place)
+                or min(place) < 0):
+            raise CircuitError(f"layout of '{name}': expected [column, row], two numbers >= 0 "
+                               f"(column 0 at the supply side, row 0 at the top), got {place!r}",
+                               where)
+        pins[str(name)] = (float(place[0]), float(place[1]))
+    return pins
 
 
 def _param_named(message: str) -> str | None:

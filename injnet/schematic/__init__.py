@@ -31,8 +31,7 @@ def draw(circuit: Circuit, path: str | Path, expand: bool = False) -> Scene:
     """
     path = Path(path)
     if path.suffix.lstrip(".").lower() not in FORMATS:
-        raise InjnetError(f"cannot draw to '{path}': the file name must end in "
-                          f"{', '.join('.' + f for f in FORMATS)}")
+        raise InjnetError(f"cannot draw to '{path}': use .svg, .png or .pdf")
     scene = build_scene(circuit, expand=expand)
     try:
         render(scene, path)

@@ -290,7 +290,7 @@ def _order(levels: list[list[Key]], links: list[_Link],
 
             def barycentre(key: Key, place: int, ref=ref, neighbours=neighbours) -> float:
                 if key[0] == "c" and key[1] in pins:
-                    return float(pins[key[1]][1])  # a pinned row ranks as that index
+                    return pins[key[1]][1] - 0.5  # a pinned row ranks as that index, first
                 near = [ref[n] for n in neighbours[key] if n in ref]
                 return sum(near) / len(near) if near else place
 
@@ -298,6 +298,11 @@ def _order(levels: list[list[Key]], links: list[_Link],
         cost = _crossings(order, by_left)
         if cost < best_cost:
             best, best_cost = [list(lev) for lev in order], cost
+    for lev in best:  # a pinned node goes to its row's place in its column
+        for key in sorted((k for k in lev if k[0] == "c" and k[1] in pins),
+                          key=lambda k: pins[k[1]][1]):
+            lev.remove(key)
+            lev.insert(min(int(pins[key[1]][1]), len(lev)), key)
     return best
 
 
