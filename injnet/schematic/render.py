@@ -7,6 +7,7 @@ the ones used.
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from pathlib import Path
 
@@ -47,18 +48,20 @@ def render(scene: Scene, path: str | Path, dpi: int = 200) -> None:
     ax.set_axis_off()
     ax.text(6, -_HEADER / 2, scene.name, fontsize=10, fontweight="bold", va="center")
 
-    _wires(ax, scene)
-    _symbols(ax, scene)
+    _wires(ax, scene, _symbols(ax, scene))
     _legend(ax, scene, height)
-    with matplotlib.rc_context({"svg.fonttype": "none", "pdf.fonttype": 42}):
-        fig.savefig(path, format=fmt, dpi=dpi, facecolor="white")
+    with matplotlib.rc_context({"svg.fonttype": "none"}):
+        # a light PNG compression: the default level takes longer than the drawing
+        extra = {"pil_kwargs": {"compress_level": 2}} if fmt == "png" else {}
+        fig.savefig(path, format=fmt, dpi=dpi, facecolor="white", **extra)
 
 
-def _wires(ax, scene: Scene) -> None:
+def _wires(ax, scene: Scene, stubs: dict[str, list]) -> None:
     for domain in dict.fromkeys(w.domain for w in scene.wires):
         colour, width, dashes = WIRE_STYLE.get(domain, WIRE_STYLE["signal"])
         wires = [w for w in scene.wires if w.domain == domain]
-        ax.add_collection(LineCollection([s for w in wires for s in w.segments], colors=colour,
+        segments = [s for w in wires for s in w.segments] + stubs.get(domain, [])
+        ax.add_collection(LineCollection(segments, colors=colour,
                                          linewidths=width,
                                          linestyles=[(0, dashes)] if dashes else "solid",
                                          capstyle="round", zorder=1))
@@ -66,7 +69,9 @@ def _wires(ax, scene: Scene) -> None:
         ax.add_collection(PatchCollection(dots, facecolors=colour, edgecolors="none", zorder=3))
 
 
-def _symbols(ax, scene: Scene) -> None:
+def _symbols(ax, scene: Scene) -> dict[str, list]:
+    """Draw the symbols; returns the wire pieces from each port to its symbol's outline."""
+    stubs: dict[str, list] = defaultdict(list)
     lines: dict[tuple[float, bool], list] = defaultdict(list)
     polygons: dict[str, list] = defaultdict(list)
     circles: dict[str, list] = defaultdict(list)
@@ -74,6 +79,10 @@ def _symbols(ax, scene: Scene) -> None:
         cx, cy = sym.center
         local = {p: (x - cx, y - cy) for p, (x, y) in sym.ports.items()}
         kind = KINDS[sym.kind]
+        reach = kind.outline()
+        for port, (x, y) in local.items():
+            if abs(x) > reach + 1e-9:
+                stubs[sym.domains[port]].append([(cx + x, cy + y), (cx + math.copysign(reach, x), cy + y)])
         for prim in kind.draw(sym.body[0], sym.body[1], local):
             if isinstance(prim, Stroke):
                 pts = [(cx + x, cy + y) for x, y in prim.points]
@@ -100,6 +109,7 @@ def _symbols(ax, scene: Scene) -> None:
         ax.add_collection(LineCollection(segs, colors="black", linewidths=BODY_WIDTH * width,
                                          linestyles=[(0, (3.0, 1.5))] if dashed else "solid",
                                          zorder=5))
+    return stubs
 
 
 def _label(ax, sym) -> None:

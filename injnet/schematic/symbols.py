@@ -58,11 +58,16 @@ Primitive = Stroke | Circle | Glyph
 
 @dataclass(frozen=True)
 class Kind:
-    """A symbol: body size [mm] and the function drawing it for given port sides."""
+    """A symbol: body size [mm], the function drawing it for given port positions, and how
+    far its outline reaches sideways (the renderer runs each wire on to it)."""
 
     width: float
     height: float
     draw: Callable[[float, float, dict[str, Point]], list[Primitive]]
+    reach: float | None = None  # half-width of the drawn outline; None: the whole body
+
+    def outline(self) -> float:
+        return self.width / 2 if self.reach is None else self.reach
 
 
 def _box(w: float, h: float, fill: str | None = None, width: float = 1.0) -> Stroke:
@@ -161,8 +166,6 @@ def _chamber(w, h, ports, gauge: bool = False):
     top = -h / 2 + (6.0 if gauge else 0.0)
     outline = (*_arc(0, top + r, r, 180, 360), *_arc(0, h / 2 - r, r, 0, 180))
     out: list[Primitive] = [Stroke(outline, closed=True, width=1.1)]
-    for x, y in ports.values():
-        out.append(Stroke(((x, y), (math.copysign(r, x), y))))
     if gauge:  # ISO 1219 pressure gauge on the chamber: where the result is reported
         gy = -h / 2 + 2.6
         out += [Stroke(((0, gy + 2.4), (0, top))), Circle((0, gy), 2.4, fill="white"),
@@ -173,16 +176,10 @@ def _chamber(w, h, ports, gauge: bool = False):
 
 
 def _piston(w, h, ports):
-    s = _side(ports, ("flange",), 1.0)  # the rod leaves towards the flange
-    out: list[Primitive] = [_box(9, 6, width=1.1), Stroke(((-s * 0.5, -3), (-s * 0.5, 3)), width=2),
-                            Stroke(((-s * 0.5, 0), (s * w / 2, 0)), width=1.6)]
-    if "port" in ports:
-        x, y = ports["port"]
-        out.append(Stroke(((x, y), (math.copysign(4.5, x), y))))
-    if "flange" in ports:
-        x, y = ports["flange"]
-        out.append(Stroke(((x, y), (x, 0)), dashed=True, width=0.7))
-    return out
+    s = _side(ports, ("flange",), 1.0)  # the rod leaves towards the flange, at its height
+    rod = ports["flange"][1] if "flange" in ports else 0.0
+    return [_box(9, 6, width=1.1), Stroke(((-s * 0.5, -3), (-s * 0.5, 3)), width=2),
+            Stroke(((-s * 0.5, rod), (s * w / 2, rod)), width=1.6)]
 
 
 def _pipe(w, h, ports):
@@ -290,8 +287,8 @@ def _plain(w, h, ports):
 
 
 KINDS: dict[str, Kind] = {
-    "pressure_source": Kind(10, 10, _source),
-    "flow_source": Kind(10, 10, _flow_source),
+    "pressure_source": Kind(10, 10, _source, 4.0),
+    "flow_source": Kind(10, 10, _flow_source, 4.0),
     "tank": Kind(10, 9, _tank),
     "orifice": Kind(10, 8, _orifice),
     "variable_orifice": Kind(10, 9, lambda w, h, p: _orifice(w, h, p, variable=True)),
@@ -299,11 +296,11 @@ KINDS: dict[str, Kind] = {
     "ball_valve": Kind(10, 8, _ball_valve),
     "cone_valve": Kind(10, 8, _cone_valve),
     "plate_valve": Kind(10, 8, _plate_valve),
-    "chamber": Kind(8, 12, _chamber),
-    "chamber_gauge": Kind(8, 18, lambda w, h, p: _chamber(w, h, p, gauge=True)),
-    "piston": Kind(14, 8, _piston),
+    "chamber": Kind(8, 12, _chamber, 3.0),
+    "chamber_gauge": Kind(8, 18, lambda w, h, p: _chamber(w, h, p, gauge=True), 3.0),
+    "piston": Kind(14, 8, _piston, 4.5),
     "pipe": Kind(16, 6, _pipe),
-    "mass": Kind(10, 8, _mass),
+    "mass": Kind(10, 8, _mass, 4.0),
     "spring": Kind(12, 6, _spring),
     "damper": Kind(12, 7, _damper),
     "stop": Kind(10, 7, _stop),
@@ -311,14 +308,14 @@ KINDS: dict[str, Kind] = {
     "frame": Kind(8, 8, _frame),
     "force": Kind(10, 6, _force),
     "position": Kind(10, 6, lambda w, h, p: _force(w, h, p, "x")),
-    "solenoid": Kind(12, 10, _solenoid),
-    "piezo": Kind(12, 10, _piezo),
+    "solenoid": Kind(12, 10, _solenoid, 4.0),
+    "piezo": Kind(12, 10, _piezo, 4.0),
     "coil": Kind(12, 5, _coil),
     "resistor": Kind(10, 4, _resistor),
     "capacitor": Kind(10, 7, _capacitor),
     "voltage_source": Kind(10, 8, _voltage_source),
     "current_source": Kind(10, 8, _current_source),
-    "driver": Kind(13, 9, _driver),
+    "driver": Kind(13, 9, _driver, 5.5),
     "earth": Kind(8, 7, _earth),
     "flux_tube": Kind(10, 5, _flux_tube),
     "air_gap": Kind(10, 7, _air_gap),
