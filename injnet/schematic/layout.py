@@ -53,7 +53,8 @@ class NodeSpec:
     label: tuple[float, float]
     ports: tuple[str, ...]
     flow: Mapping[str, int] = field(default_factory=dict)
-    supply: bool = False
+    supply: bool = False  # a pressure or flow source: where the flow starts
+    drain: bool = False  # a tank: where it ends
 
 
 @dataclass(frozen=True)
@@ -148,21 +149,53 @@ def _flow_edges(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Seque
     return flow
 
 
-def _layers(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Sequence[NetSpec],
-            pins: Mapping[str, tuple[float, float]]) -> dict[Key, int]:
+def _oriented_flow(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Sequence[NetSpec]
+                   ) -> tuple[nx.DiGraph, list[Key]]:
+    """The flow graph with two-port parts turned round where a -> b cannot be the way fluid
+    goes: where the supply would not reach them, and where a node would have no way out but
+    into a chamber while the part on its far side is nearer a return (a valve drawn b -> a)."""
     flipped: set[str] = set()
-    two_way = [n for n, s in nodes.items() if sorted(s.flow.values()) == [-1, 1]]
+    two_way = {n for n, s in nodes.items() if sorted(s.flow.values()) == [-1, 1]}
     while True:
         flow = _flow_edges(graph, nodes, nets, flipped)
         supplies = [("c", n) for n, s in nodes.items() if s.supply and ("c", n) in flow]
         seeds = supplies or [k for k in flow if flow.in_degree(k) == 0]
         reached = set(seeds).union(*(nx.descendants(flow, s) for s in seeds))
-        turn = [n for n in two_way if n not in flipped and ("c", n) in flow
+        turn = [n for n in sorted(two_way - flipped) if ("c", n) in flow
                 and ("c", n) not in reached
                 and any(s in reached for s in flow.successors(("c", n)))]
         if not turn:
             break
         flipped.add(turn[0])
+    drains = [("c", n) for n, s in nodes.items() if s.drain and ("c", n) in flow]
+    if not drains:
+        return flow, supplies
+    to_drain = nx.multi_source_dijkstra_path_length(flow.to_undirected(), drains)
+
+    def outlet(key: Key) -> bool:
+        return key[0] == "n" or key[1] in two_way or nodes[key[1]].drain
+
+    for _ in range(len(two_way)):
+        turn = None
+        for end in sorted(flow, key=str):
+            if (end[0] == "c" and (end[1] not in two_way)) or any(map(outlet, flow.successors(end))):
+                continue
+            inlets = [end] if end[0] == "c" else [c for c in flow.predecessors(end) if c[1] in two_way]
+            far = [(min(to_drain.get(p, np.inf) for p in flow.predecessors(c)), str(c), c)
+                   for c in inlets if list(flow.predecessors(c))]
+            if far and min(far)[0] < to_drain.get(end, np.inf):
+                turn = min(far)[2][1]
+                break
+        if turn is None:
+            break
+        flipped ^= {turn}
+        flow = _flow_edges(graph, nodes, nets, flipped)
+    return flow, supplies
+
+
+def _layers(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Sequence[NetSpec],
+            pins: Mapping[str, tuple[float, float]]) -> dict[Key, int]:
+    flow, supplies = _oriented_flow(graph, nodes, nets)
     while not nx.is_directed_acyclic_graph(flow):  # a loop in the flow: cut it where it closes
         flow.remove_edge(*nx.find_cycle(flow)[-1][:2])
     layer: dict[Key, int] = {}
@@ -280,7 +313,7 @@ def _order(levels: list[list[Key]], links: list[_Link],
         by_left[layer[ln.u]].append(ln)
     order = [list(lev) for lev in levels]
     best, best_cost = [list(lev) for lev in order], _crossings(order, by_left)
-    for sweep in range(12):
+    for sweep in range(16):
         down = sweep % 2 == 0
         indices = range(1, len(order)) if down else range(len(order) - 2, -1, -1)
         for i in indices:
@@ -295,6 +328,7 @@ def _order(levels: list[list[Key]], links: list[_Link],
                 return sum(near) / len(near) if near else place
 
             order[i] = [k for _, _, k in sorted((barycentre(k, j), j, k) for j, k in enumerate(lev))]
+        _transpose(order, left_of, right_of, pins)
         cost = _crossings(order, by_left)
         if cost < best_cost:
             best, best_cost = [list(lev) for lev in order], cost
@@ -304,6 +338,30 @@ def _order(levels: list[list[Key]], links: list[_Link],
             lev.remove(key)
             lev.insert(min(int(pins[key[1]][1]), len(lev)), key)
     return best
+
+
+def _transpose(order: list[list[Key]], left_of: dict[Key, list[Key]],
+               right_of: dict[Key, list[Key]], pins: Mapping) -> None:
+    """Swap neighbours in a layer while that removes crossings (the "transpose" step)."""
+    pos = {k: j for lev in order for j, k in enumerate(lev)}
+
+    def crossing(a: Key, b: Key) -> int:  # with a above b
+        return sum(1 for near in (left_of, right_of) for na in near[a] for nb in near[b]
+                   if pos[na] > pos[nb])
+
+    for _ in range(4):
+        improved = False
+        for lev in order:
+            for j in range(len(lev) - 1):
+                a, b = lev[j], lev[j + 1]
+                if (a[0] == "c" and a[1] in pins) or (b[0] == "c" and b[1] in pins):
+                    continue
+                if crossing(b, a) < crossing(a, b):
+                    lev[j], lev[j + 1] = b, a
+                    pos[a], pos[b] = j + 1, j
+                    improved = True
+        if not improved:
+            break
 
 
 def _ports(nodes: Mapping[str, NodeSpec], links: list[_Link], order: list[list[Key]]
@@ -323,8 +381,11 @@ def _ports(nodes: Mapping[str, NodeSpec], links: list[_Link], order: list[list[K
     for name, both in entries.items():
         for side, found in both.items():
             found.sort()
+            # a hydraulic port runs through the middle of its symbol; the others stack by it
+            middle = next((k for k, (_, _, port) in enumerate(found) if port in nodes[name].flow),
+                          (len(found) - 1) / 2)
             for k, (_, _, port) in enumerate(found):
-                offsets[name][port] = (k - (len(found) - 1) / 2) * PORT_PITCH
+                offsets[name][port] = (k - middle) * PORT_PITCH
                 sides[name][port] = side
     return offsets, sides
 
@@ -393,7 +454,29 @@ def _vertical(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, No
             for key, value in zip(lev, new):
                 y[key] = float(value)
     _straighten(order, links, gaps, y, offset)
+    _snap(order, ends, gaps, y)
     return y
+
+
+def _snap(order: list[list[Key]], ends: dict, gaps: list[np.ndarray], y: dict[Key, float]) -> None:
+    """Move a node by a few millimetres where that puts one more of its wires in line (no
+    small jogs), if its column leaves room."""
+    where = {k: (i, j) for i, lev in enumerate(order) for j, k in enumerate(lev)}
+
+    def aligned(key: Key, at: float) -> int:
+        return sum(1 for o, own, oo, _ in ends[key] if abs(at + own - y[o] - oo) < 1e-6)
+
+    for _ in range(3):
+        for key in where:
+            here = aligned(key, y[key])
+            targets = sorted({y[o] + oo - own for o, own, oo, _ in ends[key]},
+                             key=lambda t: abs(t - y[key]))
+            for target in targets:
+                if abs(target - y[key]) > 6.0:
+                    break
+                if aligned(key, target) > here and _room(order, gaps, y, where[key], target):
+                    y[key] = target
+                    break
 
 
 def _straighten(order: list[list[Key]], links: list[_Link], gaps: list[np.ndarray],
