@@ -137,6 +137,15 @@ def test_flow_runs_from_supply_to_return():
     assert x["seat"] < x["sac"] and x["seat"] < x["holes"] < x["cyl"]
 
 
+def test_a_valve_written_b_to_a_is_drawn_the_way_the_fluid_goes():
+    # the piezo injector's control valve has b on the control side and a on the return side
+    scene = build_scene(load_circuit(MODELS / "piezo_injector.yaml"))
+    x = {name: sym.center[0] for name, sym in scene.symbols.items()}
+    assert x["z"] < x["a"] < x["valve"] < x["r_t"] < x["tank"]
+    valve = scene.symbols["valve"]
+    assert valve.ports["b"][0] < valve.center[0] < valve.ports["a"][0]
+
+
 def test_labels_carry_key_parameters_in_engineering_units():
     scene = build_scene(load_circuit(MODELS / "solenoid_injector.yaml"))
     assert scene.symbols["z"].label == ["z", "⌀249 µm"]

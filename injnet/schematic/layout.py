@@ -41,6 +41,7 @@ TRACK_PITCH = 2.5  # between two vertical tracks of a channel
 MIN_CHANNEL = 7.0
 ROW_PITCH = 20.0
 MARGIN = 6.0
+POINT_WEIGHT = 0.3  # a wire point yields to a symbol when both want one height
 
 
 @dataclass(frozen=True)
@@ -449,7 +450,7 @@ def _vertical(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, No
                     weights.append(1e6)
                 else:
                     desired.append(float(np.median(near)) if near else y[key])
-                    weights.append(1.0 if near else 0.1)
+                    weights.append((1.0 if key[0] == "c" else POINT_WEIGHT) if near else 0.1)
             new = _isotonic(np.array(desired), np.array(weights), gaps[i])
             for key, value in zip(lev, new):
                 y[key] = float(value)
@@ -460,11 +461,35 @@ def _vertical(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, No
 
 def _snap(order: list[list[Key]], ends: dict, gaps: list[np.ndarray], y: dict[Key, float]) -> None:
     """Move a node by a few millimetres where that puts one more of its wires in line (no
-    small jogs), if its column leaves room."""
+    small jogs), pushing its column neighbours along if none of them loses a straight wire."""
     where = {k: (i, j) for i, lev in enumerate(order) for j, k in enumerate(lev)}
 
     def aligned(key: Key, at: float) -> int:
         return sum(1 for o, own, oo, _ in ends[key] if abs(at + own - y[o] - oo) < 1e-6)
+
+    def pushed(key: Key, target: float) -> dict[Key, float] | None:
+        """The new heights of ``key`` and the neighbours it pushes, or None if that costs."""
+        i, j = where[key]
+        lev, moves = order[i], {key: target}
+        step = 1 if target > y[key] else -1
+        k, last = j, target
+        while 0 <= k + step < len(lev):
+            other = lev[k + step]
+            gap = gaps[i][k] if step > 0 else gaps[i][k - 1]
+            wanted = last + gap if step > 0 else last - gap
+            if (step > 0 and y[other] >= wanted - 1e-9) or (step < 0 and y[other] <= wanted + 1e-9):
+                break
+            moves[other], last, k = wanted, wanted, k + step
+        before = {m: y[m] for m in moves}
+        losses = 0
+        for m, v in moves.items():
+            if m != key:
+                losses += aligned(m, before[m])
+                y[m] = v
+                losses -= aligned(m, v)
+        for m in moves:
+            y[m] = before[m]
+        return moves if losses <= 0 else None
 
     for _ in range(3):
         for key in where:
@@ -474,8 +499,11 @@ def _snap(order: list[list[Key]], ends: dict, gaps: list[np.ndarray], y: dict[Ke
             for target in targets:
                 if abs(target - y[key]) > 6.0:
                     break
-                if aligned(key, target) > here and _room(order, gaps, y, where[key], target):
-                    y[key] = target
+                if aligned(key, target) <= here:
+                    continue
+                moves = pushed(key, target)
+                if moves is not None:
+                    y.update(moves)
                     break
 
 

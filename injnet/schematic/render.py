@@ -79,7 +79,7 @@ def _symbols(ax, scene: Scene) -> dict[str, list]:
         cx, cy = sym.center
         local = {p: (x - cx, y - cy) for p, (x, y) in sym.ports.items()}
         kind = KINDS[sym.kind]
-        reach = kind.outline()
+        reach = kind.outline(sym.body[0])
         for port, (x, y) in local.items():
             if abs(x) > reach + 1e-9:
                 stubs[sym.domains[port]].append([(cx + x, cy + y), (cx + math.copysign(reach, x), cy + y)])
@@ -96,8 +96,8 @@ def _symbols(ax, scene: Scene) -> dict[str, list]:
                 circles[prim.fill or "none"].append(CirclePatch((cx + prim.center[0],
                                                                  cy + prim.center[1]), prim.radius))
             elif isinstance(prim, Glyph):
-                ax.text(cx + prim.at[0], cy + prim.at[1], prim.text, fontsize=TEXT_SIZE,
-                        ha="center", va="center", zorder=6)
+                ax.text(cx + prim.at[0], cy + prim.at[1], prim.text, fontsize=TEXT_SIZE - 0.5,
+                        ha=prim.align, va="center", zorder=6)
         _label(ax, sym)
     for fill, polys in polygons.items():
         ax.add_collection(PolyCollection(polys, facecolors=FILLS[fill], edgecolors="black",

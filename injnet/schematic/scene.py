@@ -127,10 +127,13 @@ def build_scene(circuit: Circuit, expand: bool = False) -> Scene:
                     for p in ports if domains[block][p] == "hydraulic"}
             supply = False
         base = KINDS[kind]
+        width = base.width
+        if kind == "block":  # room for its port names on both sides
+            width = max(width, 2 * max((text_width(p, TEXT_SIZE) for p in ports), default=0) + 5)
         label_w = max([text_width(lines[0], NAME_SIZE, bold=True),
                        *(text_width(t, TEXT_SIZE) for t in lines[1:])])
         label_h = (NAME_SIZE + TEXT_SIZE * (len(lines) - 1)) * LINE * _MM_PER_PT + 1.0
-        specs[block] = NodeSpec(base.width, base.height, (label_w, label_h), ports, flow, supply,
+        specs[block] = NodeSpec(width, base.height, (label_w, label_h), ports, flow, supply,
                                 type_name == "tank")
         labels[block], kinds[block], types[block] = lines, kind, type_name
 

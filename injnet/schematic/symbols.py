@@ -47,10 +47,11 @@ class Circle:
 
 @dataclass(frozen=True)
 class Glyph:
-    """A short text inside a symbol (e.g. "M" of a mass)."""
+    """A short text inside a symbol (the "m" of a mass, a block's port names)."""
 
     at: Point
     text: str
+    align: str = "center"  # or "left", "right": which end of the text sits at ``at``
 
 
 Primitive = Stroke | Circle | Glyph
@@ -66,8 +67,9 @@ class Kind:
     draw: Callable[[float, float, dict[str, Point]], list[Primitive]]
     reach: float | None = None  # half-width of the drawn outline; None: the whole body
 
-    def outline(self) -> float:
-        return self.width / 2 if self.reach is None else self.reach
+    def outline(self, width: float) -> float:
+        """Half-width of the drawn outline of a body ``width`` wide."""
+        return width / 2 if self.reach is None else self.reach
 
 
 def _box(w: float, h: float, fill: str | None = None, width: float = 1.0) -> Stroke:
@@ -286,6 +288,13 @@ def _plain(w, h, ports):
     return [_box(w, h, width=1.0)]
 
 
+def _block(w, h, ports):
+    """A subcircuit instance: a box naming each port where it leaves."""
+    names = [Glyph((x - math.copysign(0.8, x), y), port, "right" if x > 0 else "left")
+             for port, (x, y) in ports.items()]
+    return [_box(w, h, width=1.3), *names]
+
+
 KINDS: dict[str, Kind] = {
     "pressure_source": Kind(10, 10, _source, 4.0),
     "flow_source": Kind(10, 10, _flow_source, 4.0),
@@ -320,7 +329,7 @@ KINDS: dict[str, Kind] = {
     "flux_tube": Kind(10, 5, _flux_tube),
     "air_gap": Kind(10, 7, _air_gap),
     "box": Kind(14, 8, _plain),
-    "block": Kind(20, 12, _plain),
+    "block": Kind(24, 12, _block),
 }
 
 #: component type -> (symbol kind, parameters its label shows)
@@ -364,7 +373,10 @@ CATALOGUE: dict[str, tuple[str, tuple[str, ...]]] = {
 
 
 def symbol_kind(component: Component) -> str:
-    return CATALOGUE.get(component.type_name, ("box", ()))[0]
+    kind = CATALOGUE.get(component.type_name, ("box", ()))[0]
+    if kind == "orifice" and any(isinstance(v, Table) for v in component.values.values()):
+        return "variable_orifice"  # an area that follows a time table: an adjustable throttle
+    return kind
 
 
 def key_parameters(component: Component, limit: int = 3) -> list[str]:
