@@ -42,6 +42,7 @@ MIN_CHANNEL = 7.0
 ROW_PITCH = 20.0
 MARGIN = 6.0
 POINT_WEIGHT = 0.3  # a wire point yields to a symbol when both want one height
+SNAP = 10.0  # the longest move that straightens a wire
 
 
 @dataclass(frozen=True)
@@ -456,7 +457,41 @@ def _vertical(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, No
                 y[key] = float(value)
     _straighten(order, links, gaps, y, offset)
     _snap(order, ends, gaps, y)
+    _shift_runs(order, ends, gaps, y)
     return y
+
+
+def _shift_runs(order: list[list[Key]], ends: dict, gaps: list[np.ndarray],
+                y: dict[Key, float]) -> None:
+    """Shift a straight run (nodes joined by level wires) as one piece where that straightens
+    one more wire at its ends and its columns leave room."""
+    where = {k: (i, j) for i, lev in enumerate(order) for j, k in enumerate(lev)}
+
+    def level(key: Key, o: Key, own: float, oo: float, at: dict[Key, float]) -> bool:
+        return abs(at[key] + own - at[o] - oo) < 1e-6
+
+    for _ in range(2):
+        for start in where:
+            run, todo = {start}, [start]
+            while todo and len(run) <= 16:
+                key = todo.pop()
+                for o, own, oo, _ in ends[key]:
+                    if o not in run and level(key, o, own, oo, y):
+                        run.add(o)
+                        todo.append(o)
+            border = [(k, o, own, oo) for k in run for o, own, oo, _ in ends[k] if o not in run]
+            before = sum(level(k, o, own, oo, y) for k, o, own, oo in border)
+            for k, o, own, oo in border:
+                delta = y[o] + oo - own - y[k]
+                if delta == 0 or abs(delta) > SNAP:
+                    continue
+                moved = {m: y[m] + delta for m in run}
+                trial = {**y, **moved}
+                if sum(level(a, b, p, q, trial) for a, b, p, q in border) <= before:
+                    continue
+                if all(_room(order, gaps, trial, where[m], moved[m]) for m in run):
+                    y.update(moved)
+                    break
 
 
 def _snap(order: list[list[Key]], ends: dict, gaps: list[np.ndarray], y: dict[Key, float]) -> None:
@@ -497,7 +532,7 @@ def _snap(order: list[list[Key]], ends: dict, gaps: list[np.ndarray], y: dict[Ke
             targets = sorted({y[o] + oo - own for o, own, oo, _ in ends[key]},
                              key=lambda t: abs(t - y[key]))
             for target in targets:
-                if abs(target - y[key]) > 6.0:
+                if abs(target - y[key]) > SNAP:
                     break
                 if aligned(key, target) <= here:
                     continue
@@ -605,7 +640,7 @@ def _place(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, NodeS
             for key, port, ye in rights:
                 segments[net].append(((xt, ye), (attach_x(key, port), ye)))
     routes = [Route(net, segs, _junctions(segs)) for net, segs in sorted(segments.items())]
-    height = max(b.box[3] for b in placed.values()) + MARGIN
+    height = float(max(b.box[3] for b in placed.values())) + MARGIN
     return Layout(placed, routes, (total_width, height))
 
 

@@ -129,9 +129,9 @@ def _laminar(w, h, ports):
             Stroke(((-4, 1.3), (4, 1.3)), width=1.4)]
 
 
-def _seat(s: float) -> Stroke:
-    """The V of a valve seat, opening towards side ``s`` (ISO 1219 check-valve seat)."""
-    return Stroke(((s * 1.0, -3.2), (-s * 1.8, 0), (s * 1.0, 3.2)), width=1.2)
+def _seat(o: float) -> Stroke:
+    """The V of a valve seat, its apex upstream and opening towards ``o`` (ISO 1219)."""
+    return Stroke(((o * 2.0, -3.4), (-o * 2.4, 0), (o * 2.0, 3.4)), width=1.2)
 
 
 def _actuated(ports) -> list[Primitive]:
@@ -142,17 +142,21 @@ def _actuated(ports) -> list[Primitive]:
     return [Stroke(((x, y), (x * 0.55, y), (x * 0.55, 0), (0, 0)), dashed=True, width=0.7)]
 
 
+def _seated(w: float, o: float, closer: list[Primitive], far: float) -> list[Primitive]:
+    """A seat opening towards ``o`` with its closing element, the line through both."""
+    return [Stroke(((-o * w / 2, 0), (-o * 2.4, 0))), Stroke(((o * far, 0), (o * w / 2, 0))),
+            _seat(o), *closer]
+
+
 def _ball_valve(w, h, ports):
-    s = _side(ports, ("a",), -1.0)
-    return [Stroke(((-w / 2, 0), (-s * 1.8, 0))), Stroke(((s * 2.2, 0), (w / 2, 0))),
-            _seat(-s), Circle((s * 0.6, 0), 2.0, fill="white"), *_actuated(ports)]
+    o = -_side(ports, ("a",), -1.0)  # the seat opens away from a, towards b
+    return [*_seated(w, o, [Circle((o * 0.55, 0), 1.8, fill="white")], 2.35), *_actuated(ports)]
 
 
 def _cone_valve(w, h, ports):
-    s = _side(ports, ("a",), -1.0)
-    return [Stroke(((-w / 2, 0), (w / 2, 0))), _seat(-s),
-            Stroke(((-s * 0.9, 0), (s * 2.6, -2.4), (s * 2.6, 2.4)), closed=True, fill="white"),
-            *_actuated(ports)]
+    o = -_side(ports, ("a",), -1.0)
+    cone = Stroke(((-o * 1.0, 0), (o * 2.8, -2.2), (o * 2.8, 2.2)), closed=True, fill="white")
+    return [*_seated(w, o, [cone], 2.8), *_actuated(ports)]
 
 
 def _plate_valve(w, h, ports):
