@@ -43,6 +43,17 @@ def _segment_enters(seg, box) -> bool:
     return _overlap(grown, shrunk)
 
 
+def _collinear_overlap(a, b) -> bool:
+    """Whether two axis-parallel segments lie on one line and share more than a point."""
+    for axis in (0, 1):
+        other = 1 - axis
+        if all(abs(p[other] - a[0][other]) < EPS for p in (*a, *b)):
+            lo = max(min(a[0][axis], a[1][axis]), min(b[0][axis], b[1][axis]))
+            hi = min(max(a[0][axis], a[1][axis]), max(b[0][axis], b[1][axis]))
+            return hi - lo > EPS
+    return False
+
+
 def _touches(p, seg) -> bool:
     (x, y), ((x1, y1), (x2, y2)) = p, seg
     return (min(x1, x2) - EPS <= x <= max(x1, x2) + EPS
@@ -110,6 +121,11 @@ def test_nothing_overlaps(shipped):
                 assert not _segment_enters(seg, _body_box(sym)) or \
                     any(p.rpartition(".")[0] == sym.name for p in wire.ports), \
                     f"a wire of {wire.ports[0]} runs through {sym.name}"
+    pieces = [(k, seg) for k, w in enumerate(scene.wires) for seg in w.segments]
+    for (i, a), (j, b) in itertools.combinations(pieces, 2):
+        if i != j:
+            assert not _collinear_overlap(a, b), \
+                f"{scene.wires[i].ports} runs along {scene.wires[j].ports}"
     width, height = scene.size
     for sym in scene.symbols.values():
         assert 0 <= sym.box[0] and sym.box[2] <= width and 0 <= sym.box[1] and sym.box[3] <= height
@@ -124,6 +140,10 @@ def test_junction_dots_only_where_three_lines_meet(shipped):
             assert meeting >= 3
         if len(wire.ports) >= 3:
             assert wire.junctions, f"{wire.ports} joins {len(wire.ports)} ports without a dot"
+    for wire, other in itertools.permutations(scene.wires, 2):  # a dot joins only its own net
+        for dot in wire.junctions:
+            assert not any(_touches(dot, s) for s in other.segments), \
+                f"a junction of {wire.ports} sits on {other.ports}"
 
 
 def test_flow_runs_from_supply_to_return():

@@ -606,8 +606,8 @@ def _place(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, NodeS
     centers, x = [], MARGIN
     for i, w in enumerate(widths):
         centers.append(x + w / 2)
-        x += w + max(MIN_CHANNEL, (len(tracks[i]) + 1) * TRACK_PITCH)
-    total_width = x - max(MIN_CHANNEL, (len(tracks[-1]) + 1) * TRACK_PITCH) + MARGIN
+        x += w + _channel(tracks[i])
+    total_width = x - _channel(tracks[-1]) + MARGIN
 
     placed: dict[str, Placed] = {}
     for key in layer:
@@ -644,6 +644,11 @@ def _place(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, NodeS
     return Layout(placed, routes, (total_width, height))
 
 
+def _channel(tracks: dict[int, int]) -> float:
+    """Width of a channel with these tracks."""
+    return max(MIN_CHANNEL, (max(tracks.values(), default=-1) + 2) * TRACK_PITCH)
+
+
 def _tracks(channel: dict[int, list[list[tuple[Key, str | None, float]]]]) -> dict[int, int]:
     """A track index for each net that needs a vertical piece, ordered for few crossings."""
     need = [net for net, (lefts, rights) in channel.items()
@@ -673,7 +678,14 @@ def _tracks(channel: dict[int, list[list[tuple[Key, str | None, float]]]]) -> di
             if cost(b, a) < cost(a, b):
                 order[k], order[k + 1] = b, a
                 improved = True
-    return {net: k for k, net in enumerate(order)}
+    # nets whose vertical pieces do not overlap share a track, in that order left to right
+    track: dict[int, int] = {}
+    for k, net in enumerate(order):
+        lo, hi = span[net]
+        track[net] = 1 + max((track[b] for b in order[:k]
+                              if span[b][0] <= hi + POINT_GAP and lo <= span[b][1] + POINT_GAP),
+                             default=-1)
+    return track
 
 
 def _junctions(segments: list[tuple[Point, Point]]) -> list[Point]:
