@@ -42,6 +42,7 @@ MIN_CHANNEL = 7.0
 ROW_PITCH = 20.0
 MARGIN = 6.0
 POINT_WEIGHT = 0.3  # a wire point yields to a symbol when both want one height
+INLINE_PENALTY = 2.0  # layers of extra wire worth a spring drawn between its two nodes
 SNAP = 10.0  # the longest move that straightens a wire
 
 
@@ -57,6 +58,7 @@ class NodeSpec:
     flow: Mapping[str, int] = field(default_factory=dict)
     supply: bool = False  # a pressure or flow source: where the flow starts
     drain: bool = False  # a tank: where it ends
+    inline: float = 0.0  # a two-terminal part: half its length when drawn upright
 
 
 @dataclass(frozen=True)
@@ -233,15 +235,30 @@ def _layers(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Sequence[
 
 def _pull_together(graph: nx.MultiGraph, layer: dict[Key, int], free: set[Key]) -> None:
     """Move each free node to the layer nearest its neighbours (least total edge span, never
-    sharing a neighbour's layer): a mass beside what it moves, its springs beside it."""
+    sharing a neighbour's layer): a mass beside what it moves, its springs beside it. A part
+    between two nodes (a spring, a stop) is kept between them rather than with both on one
+    side, where its symbol could not run from one to the other."""
+    inline = {k for k in free if k[0] == "c" and len(set(graph.neighbors(k))) == 2}
+
+    def one_sided(key: Key) -> bool:
+        sides = {layer[n] > layer[key] for n in graph.neighbors(key)}
+        return key in inline and len(sides) == 1
+
+    def cost(key: Key, c: int) -> float:
+        here, layer[key] = layer[key], c
+        span = sum(abs(c - layer[n]) for n in graph.neighbors(key))
+        penalty = sum(one_sided(m) for m in (key, *graph.neighbors(key)))
+        layer[key] = here
+        return span + INLINE_PENALTY * penalty
+
     for _ in range(12):
         moved = False
         for key in sorted(free, key=str):
             near = [layer[n] for n in graph.neighbors(key)]
             if not near:
                 continue
-            options = [c for c in range(min(near) - 1, max(near) + 2) if c not in near]
-            best = min(options, key=lambda c: (sum(abs(c - n) for n in near), abs(c - layer[key])))
+            options = [c for c in range(min(near) - 2, max(near) + 3) if c not in near]
+            best = min(options, key=lambda c: (cost(key, c), abs(c - layer[key])))
             if best != layer[key]:
                 layer[key], moved = best, True
         if not moved:
@@ -386,8 +403,10 @@ def _ports(nodes: Mapping[str, NodeSpec], links: list[_Link], order: list[list[K
             # a hydraulic port runs through the middle of its symbol; the others stack by it
             middle = next((k for k, (_, _, port) in enumerate(found) if port in nodes[name].flow),
                           (len(found) - 1) / 2)
+            upright = nodes[name].inline and len(found) == 2 and len(nodes[name].ports) == 2
             for k, (_, _, port) in enumerate(found):
-                offsets[name][port] = (k - middle) * PORT_PITCH
+                offsets[name][port] = (2 * k - 1) * nodes[name].inline if upright \
+                    else (k - middle) * PORT_PITCH
                 sides[name][port] = side
     return offsets, sides
 

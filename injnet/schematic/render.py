@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle as CirclePatch
 
 from .scene import LINE, NAME_SIZE, TEXT_SIZE, Scene
-from .symbols import KINDS, Circle, Glyph, Stroke
+from .symbols import KINDS, Circle, Glyph, Stroke, geometry
 
 FORMATS = ("svg", "png", "pdf")
 BODY_WIDTH = 0.9  # pt
@@ -83,7 +83,7 @@ def _symbols(ax, scene: Scene) -> dict[str, list]:
         for port, (x, y) in local.items():
             if abs(x) > reach + 1e-9:
                 stubs[sym.domains[port]].append([(cx + x, cy + y), (cx + math.copysign(reach, x), cy + y)])
-        for prim in kind.draw(sym.body[0], sym.body[1], local):
+        for prim in geometry(sym.kind, sym.body[0], sym.body[1], local):
             if isinstance(prim, Stroke):
                 pts = [(cx + x, cy + y) for x, y in prim.points]
                 if prim.fill:

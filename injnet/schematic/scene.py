@@ -18,7 +18,7 @@ from functools import lru_cache
 from ..core.circuit import Circuit
 from ..core.report import ROLES
 from .layout import NetSpec, NodeSpec, layout
-from .symbols import KINDS, key_parameters, symbol_kind
+from .symbols import INLINE_HALF, KINDS, key_parameters, symbol_kind
 
 Point = tuple[float, float]
 NAME_SIZE = 7.0  # pt, the component's name
@@ -134,7 +134,7 @@ def build_scene(circuit: Circuit, expand: bool = False) -> Scene:
                        *(text_width(t, TEXT_SIZE) for t in lines[1:])])
         label_h = (NAME_SIZE + TEXT_SIZE * (len(lines) - 1)) * LINE * _MM_PER_PT + 1.0
         specs[block] = NodeSpec(width, base.height, (label_w, label_h), ports, flow, supply,
-                                type_name == "tank")
+                                type_name == "tank", INLINE_HALF if base.inline else 0.0)
         labels[block], kinds[block], types[block] = lines, kind, type_name
 
     pins = {name: xy for name, xy in circuit.layout.items() if name in specs}

@@ -66,6 +66,7 @@ class Kind:
     height: float
     draw: Callable[[float, float, dict[str, Point]], list[Primitive]]
     reach: float | None = None  # half-width of the drawn outline; None: the whole body
+    inline: bool = False  # a two-terminal part drawn from one end to the other (a spring)
 
     def outline(self, width: float) -> float:
         """Half-width of the drawn outline of a body ``width`` wide."""
@@ -184,8 +185,10 @@ def _chamber(w, h, ports, gauge: bool = False):
 def _piston(w, h, ports):
     s = _side(ports, ("flange",), 1.0)  # the rod leaves towards the flange, at its height
     rod = ports["flange"][1] if "flange" in ports else 0.0
-    return [_box(9, 6, width=1.1), Stroke(((-s * 0.5, -3), (-s * 0.5, 3)), width=2),
-            Stroke(((-s * 0.5, rod), (s * w / 2, rod)), width=1.6)]
+    # fluid on the rod side (both wires on one side): the piston sits at the far end
+    plate = -s * (3.0 if _side(ports, ("port",), -s) == s else 0.5)
+    return [_box(9, 8, width=1.1), Stroke(((plate, -4), (plate, 4)), width=2),
+            Stroke(((plate, rod), (s * w / 2, rod)), width=1.6)]
 
 
 def _pipe(w, h, ports):
@@ -303,35 +306,35 @@ KINDS: dict[str, Kind] = {
     "pressure_source": Kind(10, 10, _source, 4.0),
     "flow_source": Kind(10, 10, _flow_source, 4.0),
     "tank": Kind(10, 9, _tank),
-    "orifice": Kind(10, 8, _orifice),
+    "orifice": Kind(10, 8, _orifice, inline=True),
     "variable_orifice": Kind(10, 9, lambda w, h, p: _orifice(w, h, p, variable=True)),
-    "laminar": Kind(10, 6, _laminar),
+    "laminar": Kind(10, 6, _laminar, inline=True),
     "ball_valve": Kind(10, 8, _ball_valve),
     "cone_valve": Kind(10, 8, _cone_valve),
     "plate_valve": Kind(10, 8, _plate_valve),
     "chamber": Kind(8, 12, _chamber, 3.0),
     "chamber_gauge": Kind(8, 18, lambda w, h, p: _chamber(w, h, p, gauge=True), 3.0),
-    "piston": Kind(14, 8, _piston, 4.5),
-    "pipe": Kind(16, 6, _pipe),
+    "piston": Kind(14, 9, _piston, 4.5),
+    "pipe": Kind(16, 6, _pipe, inline=True),
     "mass": Kind(10, 8, _mass, 4.0),
-    "spring": Kind(12, 6, _spring),
-    "damper": Kind(12, 7, _damper),
-    "stop": Kind(10, 7, _stop),
-    "rod": Kind(12, 4, _rod),
+    "spring": Kind(12, 6, _spring, inline=True),
+    "damper": Kind(12, 7, _damper, inline=True),
+    "stop": Kind(10, 7, _stop, inline=True),
+    "rod": Kind(12, 4, _rod, inline=True),
     "frame": Kind(8, 8, _frame),
     "force": Kind(10, 6, _force),
     "position": Kind(10, 6, lambda w, h, p: _force(w, h, p, "x")),
     "solenoid": Kind(12, 10, _solenoid, 4.0),
     "piezo": Kind(12, 10, _piezo, 4.0),
-    "coil": Kind(12, 5, _coil),
-    "resistor": Kind(10, 4, _resistor),
-    "capacitor": Kind(10, 7, _capacitor),
-    "voltage_source": Kind(10, 8, _voltage_source),
-    "current_source": Kind(10, 8, _current_source),
+    "coil": Kind(12, 5, _coil, inline=True),
+    "resistor": Kind(10, 4, _resistor, inline=True),
+    "capacitor": Kind(10, 7, _capacitor, inline=True),
+    "voltage_source": Kind(10, 8, _voltage_source, inline=True),
+    "current_source": Kind(10, 8, _current_source, inline=True),
     "driver": Kind(13, 9, _driver, 5.5),
     "earth": Kind(8, 7, _earth),
-    "flux_tube": Kind(10, 5, _flux_tube),
-    "air_gap": Kind(10, 7, _air_gap),
+    "flux_tube": Kind(10, 5, _flux_tube, inline=True),
+    "air_gap": Kind(10, 7, _air_gap, inline=True),
     "box": Kind(14, 8, _plain),
     "block": Kind(24, 12, _block),
 }
@@ -374,6 +377,35 @@ CATALOGUE: dict[str, tuple[str, tuple[str, ...]]] = {
     "radial_gap": ("air_gap", ("t",)),
     "axial_gap": ("air_gap", ("g0", "A")),
 }
+
+
+INLINE_HALF = 4.0  # half the length of an in-line part drawn upright
+
+
+def geometry(kind: str, width: float, height: float, ports: dict[str, Point]) -> list[Primitive]:
+    """The primitives of a symbol of ``kind`` for its ports (local coordinates). An in-line
+    part whose two wires leave on one side is drawn upright between them."""
+    spec = KINDS[kind]
+    if not (spec.inline and len(ports) == 2 and len({x > 0 for x, _ in ports.values()}) == 1):
+        return spec.draw(width, height, ports)
+    scale = 2 * INLINE_HALF / width
+    (xa, ya), (xb, yb) = sorted(ports.values(), key=lambda p: p[1])
+    upright = {"a": (-width / 2, 0.0), "b": (width / 2, 0.0)}
+
+    def turn(p: Point) -> Point:  # the left end goes to the top
+        return (-p[1] * scale, p[0] * scale)
+
+    out: list[Primitive] = [Stroke(((xa, ya), (0, ya), (0, -INLINE_HALF))),
+                            Stroke(((xb, yb), (0, yb), (0, INLINE_HALF)))]
+    for prim in spec.draw(width, height, upright):
+        if isinstance(prim, Stroke):
+            out.append(Stroke(tuple(map(turn, prim.points)), prim.closed, prim.fill, prim.width,
+                              prim.dashed))
+        elif isinstance(prim, Circle):
+            out.append(Circle(turn(prim.center), prim.radius * scale, prim.fill))
+        else:
+            out.append(Glyph(turn(prim.at), prim.text, prim.align))
+    return out
 
 
 def symbol_kind(component: Component) -> str:
