@@ -1,8 +1,9 @@
 """Draw a circuit as an ISO 1219-1 fluid-power schematic: ``draw(circuit, "circuit.svg")``.
 
-Three steps, one module each: ``scene`` (what is shown: a symbol per component, a wire per
-connection, laid out by ``layout``, a layered graph layout on networkx), ``symbols`` (the
-catalogue of ISO 1219 and IEC symbols, as geometry) and ``render`` (matplotlib output).
+One concept per module: ``scene`` (what is shown: a symbol per component, a wire per
+connection), ``layout`` (a layered graph layout on networkx: where each symbol goes) and
+``routing`` (the orthogonal wires between layers), ``symbols`` (the catalogue of ISO 1219 and
+IEC symbols, as geometry) and ``render`` (matplotlib output).
 
 Why matplotlib and not schemdraw: schemdraw's elements are electrical (IEC/IEEE), with no
 fluid-power symbol, so every hydraulic symbol would be a custom element anyway, and its

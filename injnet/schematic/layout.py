@@ -12,8 +12,7 @@ its own; a net of two ports is an edge). The steps are the classic ones:
 4. ports on the side of their neighbour, in the neighbour's order;
 5. heights: each node is pulled to the median of its neighbours' ports, then the layer is
    packed without overlap (a weighted isotonic regression with gaps);
-6. wires: between two layers each net gets a vertical track of its own; tracks are ordered
-   to cross few other stubs and never to run along another net.
+6. wires: between two layers each net gets a vertical track (``routing``).
 
 A pin ``(column, row)`` fixes a node's layer and its height (row * ROW_PITCH).
 Lengths in millimetres, y pointing down.
@@ -30,6 +29,7 @@ import networkx as nx
 import numpy as np
 
 from ..core.errors import CircuitError
+from .routing import TRACK_PITCH, assign_tracks, channel_width, junctions
 
 Point = tuple[float, float]
 Key = tuple[str, object]  # ("c", component), ("n", net index), ("d", dummy index)
@@ -37,8 +37,6 @@ Key = tuple[str, object]  # ("c", component), ("n", net index), ("d", dummy inde
 PORT_PITCH = 3.5  # vertical distance of two ports on one side of a body
 GAP = 5.0  # between two boxes of one column
 POINT_GAP = 2.5  # next to a wire point
-TRACK_PITCH = 2.5  # between two vertical tracks of a channel
-MIN_CHANNEL = 7.0
 ROW_PITCH = 20.0
 MARGIN = 6.0
 POINT_WEIGHT = 0.3  # a wire point yields to a symbol when both want one height
@@ -620,13 +618,13 @@ def _place(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, NodeS
         for group in channel.values():  # one stub per end point; a one-sided net has none
             for s in (0, 1):
                 group[s] = [e for e in dict.fromkeys(group[s]) if e[0] not in one_sided]
-        tracks.append(_tracks(channel))
+        tracks.append(assign_tracks(channel))
     widths = [max((box_width(k) for k in lev), default=0.0) for lev in order]
     centers, x = [], MARGIN
     for i, w in enumerate(widths):
         centers.append(x + w / 2)
-        x += w + _channel(tracks[i])
-    total_width = x - _channel(tracks[-1]) + MARGIN
+        x += w + channel_width(tracks[i])
+    total_width = x - channel_width(tracks[-1]) + MARGIN
 
     placed: dict[str, Placed] = {}
     for key in layer:
@@ -658,73 +656,6 @@ def _place(order: list[list[Key]], links: list[_Link], nodes: Mapping[str, NodeS
                 segments[net].append(((attach_x(key, port), ye), (xt, ye)))
             for key, port, ye in rights:
                 segments[net].append(((xt, ye), (attach_x(key, port), ye)))
-    routes = [Route(net, segs, _junctions(segs)) for net, segs in sorted(segments.items())]
+    routes = [Route(net, segs, junctions(segs)) for net, segs in sorted(segments.items())]
     height = float(max(b.box[3] for b in placed.values())) + MARGIN
     return Layout(placed, routes, (total_width, height))
-
-
-def _channel(tracks: dict[int, int]) -> float:
-    """Width of a channel with these tracks."""
-    return max(MIN_CHANNEL, (max(tracks.values(), default=-1) + 2) * TRACK_PITCH)
-
-
-def _tracks(channel: dict[int, list[list[tuple[Key, str | None, float]]]]) -> dict[int, int]:
-    """A track index for each net that needs a vertical piece, ordered for few crossings."""
-    need = [net for net, (lefts, rights) in channel.items()
-            if not (len(lefts) == 1 and len(rights) == 1 and abs(lefts[0][2] - rights[0][2]) < 1e-6)]
-    if not need:
-        return {}
-    span = {n: (min(e[2] for e in sum(channel[n], [])), max(e[2] for e in sum(channel[n], [])))
-            for n in need}
-    left_ys = {n: [e[2] for e in channel[n][0]] for n in need}
-    right_ys = {n: [e[2] for e in channel[n][1]] for n in need}
-
-    def inside(ys: list[float], s: tuple[float, float]) -> int:
-        return sum(1 for v in ys if s[0] - 1e-6 <= v <= s[1] + 1e-6)
-
-    def cost(a: int, b: int) -> float:
-        """Cost of a's track left of b's: stubs crossing trunks, and runs along each other."""
-        along = sum(1 for v in left_ys[b] for w in right_ys[a] if abs(v - w) < 1e-6)
-        return inside(left_ys[b], span[a]) + inside(right_ys[a], span[b]) + 1000 * along
-
-    order = sorted(need, key=lambda n: (np.mean(left_ys[n] or [0]) - np.mean(right_ys[n] or [0]),
-                                        span[n][0]))
-    improved = True
-    while improved:
-        improved = False
-        for k in range(len(order) - 1):
-            a, b = order[k], order[k + 1]
-            if cost(b, a) < cost(a, b):
-                order[k], order[k + 1] = b, a
-                improved = True
-    # nets whose vertical pieces do not overlap share a track, in that order left to right
-    track: dict[int, int] = {}
-    for k, net in enumerate(order):
-        lo, hi = span[net]
-        track[net] = 1 + max((track[b] for b in order[:k]
-                              if span[b][0] <= hi + POINT_GAP and lo <= span[b][1] + POINT_GAP),
-                             default=-1)
-    return track
-
-
-def _junctions(segments: list[tuple[Point, Point]]) -> list[Point]:
-    """Points where three or more wire ends of one net meet (a T counts its through line)."""
-    def key(p: Point) -> tuple[float, float]:
-        return round(p[0], 6), round(p[1], 6)
-
-    degree: dict[tuple[float, float], int] = defaultdict(int)
-    for a, b in segments:
-        degree[key(a)] += 1
-        degree[key(b)] += 1
-    for p in list(degree):
-        for a, b in segments:
-            if key(a) != p and key(b) != p and _on_segment(p, a, b):
-                degree[p] += 2
-    return [p for p, d in degree.items() if d >= 3]
-
-
-def _on_segment(p: Point, a: Point, b: Point) -> bool:
-    (x, y), (x1, y1), (x2, y2) = p, a, b
-    if abs(x1 - x2) < 1e-6:
-        return abs(x - x1) < 1e-6 and min(y1, y2) - 1e-6 <= y <= max(y1, y2) + 1e-6
-    return abs(y - y1) < 1e-6 and abs(y1 - y2) < 1e-6 and min(x1, x2) - 1e-6 <= x <= max(x1, x2) + 1e-6
