@@ -211,11 +211,27 @@ def test_a_layout_hint_pins_a_component():
     assert tank.box[1] <= min(s.box[1] for s in column) + EPS
 
 
+def test_pins_in_a_large_circuit_keep_the_drawing_sound():
+    c = load_circuit(MODELS / "solenoid_injector.yaml")
+    c.layout = {"tank": (0, 0), "coil": (3, 0), "needle": (20, 5)}
+    scene = build_scene(c)
+    columns = sorted({round(s.center[0], 6) for s in scene.symbols.values()})
+    assert round(scene.symbols["tank"].center[0], 6) == columns[0]
+    for a, b in itertools.combinations(scene.symbols.values(), 2):
+        assert not _overlap(a.box, b.box), f"{a.name} overlaps {b.name}"
+    pieces = [(k, seg) for k, w in enumerate(scene.wires) for seg in w.segments]
+    for (i, a), (j, b) in itertools.combinations(pieces, 2):
+        assert i == j or not _collinear_overlap(a, b)
+    for wire in scene.wires:
+        assert _joined(wire.segments, wire.ends)
+
+
 @pytest.mark.parametrize("hint, line, fragment", [
     ("layout: {tnak: [0, 0]}", 12, "no component 'tnak' (did you mean: tank?)"),
     ("layout: {tank: [0]}", 12, "expected [column, row]"),
     ("layout: {tank: [-1, 0]}", 12, "two numbers >= 0"),
     ("layout: [tank]", 12, "'layout' maps components"),
+    ("layout: {a: [2, 0], tank: [2, 1]}", 12, "'a' and 'tank' are joined and pinned to one column"),
 ])
 def test_bad_layout_hints_are_located(hint, line, fragment, tmp_path, capsys):
     path = tmp_path / "c.yaml"

@@ -188,9 +188,14 @@ def _layout(spec: Any, circuit: Circuit, at, line: int) -> dict[str, tuple[float
                 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in place)
                 or min(place) < 0):
             raise CircuitError(f"layout of '{name}': expected [column, row], two numbers >= 0 "
-                               f"(column 0 at the supply side, row 0 at the top), got {place!r}",
+                               f"(column 0 at the supply side, rows counting down), got {place!r}",
                                where)
         pins[str(name)] = (float(place[0]), float(place[1]))
+    for ports in circuit.connections:  # two parts joined directly need a channel between them
+        pair = [p.rpartition(".")[0] for p in ports]
+        if len(pair) == 2 and all(n in pins for n in pair) and pins[pair[0]][0] == pins[pair[1]][0]:
+            raise CircuitError(f"layout: '{pair[0]}' and '{pair[1]}' are joined and pinned to one "
+                               "column; give them different columns", at(_line_of(spec, pair[1], line)))
     return pins
 
 

@@ -14,7 +14,8 @@ its own; a net of two ports is an edge). The steps are the classic ones:
    packed without overlap (a weighted isotonic regression with gaps);
 6. wires: between two layers each net gets a vertical track (``routing``).
 
-A pin ``(column, row)`` fixes a node's layer and its height (row * ROW_PITCH).
+A pin ``(column, row)`` fixes a node's layer and its height (row * ROW_PITCH below row 0;
+unpinned nodes may sit above row 0).
 Lengths in millimetres, y pointing down.
 """
 
@@ -140,9 +141,10 @@ def _flow_edges(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Seque
     for u, v, data in graph.edges(data=True):
         if nets[data["net"]].domain != "hydraulic":
             continue
-        if v[0] == "n":
+        if "n" in (u[0], v[0]):
             (c, port), = data["ports"].items()
-            flow.add_edge(*((c, v) if sense(c, port) > 0 else (v, c)))
+            net = v if c == u else u
+            flow.add_edge(*((c, net) if sense(c, port) > 0 else (net, c)))
             continue
         su, sv = sense(u, data["ports"][u]), sense(v, data["ports"][v])
         if su == sv:  # both enter (a chamber on an inlet) or both leave: the one-port first
@@ -219,8 +221,8 @@ def _layers(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Sequence[
             if other in layer:
                 continue
             taken = {layer[n] for n in graph.neighbors(other) if n in layer}
-            layer[other] = next(layer[key] + d for d in (1, -1, 2, -2, 3, 3, 4, -4, 5)
-                                if layer[key] + d not in taken)
+            steps = itertools.chain.from_iterable((d, -d) for d in itertools.count(1))
+            layer[other] = next(layer[key] + d for d in steps if layer[key] + d not in taken)
             queue.append(other)
     _pull_together(graph, layer, free=set(graph) - set(flow) - {("c", n) for n in pins})
     low = min(layer.values())

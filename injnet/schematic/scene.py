@@ -61,12 +61,22 @@ class Scene:
 @lru_cache(maxsize=4096)
 def text_width(text: str, size: float, bold: bool = False) -> float:
     """Width [mm] of ``text`` set in the default sans font at ``size`` pt."""
-    from matplotlib.font_manager import FontProperties
+    width, _, _ = _measure().get_text_width_height_descent(text, _font(size, bold), ismath=False)
+    return width * _MM_PER_PT
+
+
+@lru_cache(maxsize=1)
+def _measure():
     from matplotlib.textpath import TextToPath
 
-    font = FontProperties(size=size, weight="bold" if bold else "normal")
-    width, _, _ = TextToPath().get_text_width_height_descent(text, font, ismath=False)
-    return width * _MM_PER_PT
+    return TextToPath()
+
+
+@lru_cache(maxsize=8)
+def _font(size: float, bold: bool):
+    from matplotlib.font_manager import FontProperties
+
+    return FontProperties(size=size, weight="bold" if bold else "normal")
 
 
 def groups(circuit: Circuit, expand: bool) -> dict[str, str]:
