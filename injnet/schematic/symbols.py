@@ -246,10 +246,29 @@ def _piezo(w, h, ports):
 
 
 def _coil(w, h, ports):
-    loops: list[Point] = [(-w / 2, 0)]
+    """A winding between its pins; a coil that also has magnetic ports (an electromagnetic
+    converter) shows its iron core above the winding, joined to them."""
+    loops: list[Point] = []
     for k in range(4):
         loops += _arc(-3 + 2 * k, 0, 1.0, 180, 360, 8)
-    return [Stroke((*loops, (w / 2, 0)))]
+    out: list[Primitive] = [Stroke(loops)]
+    ends = {"p": (-4.0, 0.0), "n": (4.0, 0.0)}
+    if {"p", "n"} <= set(ports) and ports["p"][0] > 0 > ports["n"][0]:
+        ends = {"p": (4.0, 0.0), "n": (-4.0, 0.0)}
+    if not ({"m_p", "m_n"} & set(ports)):
+        return [*out, *(_lead(ports[p], ends[p]) for p in ends if p in ports)]
+    out.append(Stroke(((-4, -2.8), (4, -2.8)), width=2.2))
+    for port in ("m_p", "m_n"):
+        if port in ports:
+            x, y = ports[port]
+            out.append(_lead((x, y), (math.copysign(4.0, x), -2.8)))
+    return [*out, *(_lead(ports[p], ends[p]) for p in ends if p in ports)]
+
+
+def _lead(port: Point, end: Point) -> Stroke:
+    """A wire inside a symbol from a port to the terminal it belongs to: across, then up or
+    down."""
+    return Stroke((port, (end[0], port[1]), end), width=0.8)
 
 
 def _resistor(w, h, ports):
@@ -307,8 +326,9 @@ KINDS: dict[str, Kind] = {
     "flow_source": Kind(10, 10, _flow_source, 4.0),
     "tank": Kind(10, 9, _tank),
     "orifice": Kind(10, 8, _orifice, inline=True),
-    "variable_orifice": Kind(10, 9, lambda w, h, p: _orifice(w, h, p, variable=True)),
-    "laminar": Kind(10, 6, _laminar, inline=True),
+    "variable_orifice": Kind(10, 9, lambda w, h, p: [*_orifice(w, h, p, variable=True),
+                                                     *_actuated(p)]),
+    "laminar": Kind(10, 6, lambda w, h, p: [*_laminar(w, h, p), *_actuated(p)], inline=True),
     "ball_valve": Kind(10, 8, _ball_valve),
     "cone_valve": Kind(10, 8, _cone_valve),
     "plate_valve": Kind(10, 8, _plate_valve),
@@ -326,7 +346,7 @@ KINDS: dict[str, Kind] = {
     "position": Kind(10, 6, lambda w, h, p: _force(w, h, p, "x")),
     "solenoid": Kind(12, 10, _solenoid, 4.0),
     "piezo": Kind(12, 10, _piezo, 4.0),
-    "coil": Kind(12, 5, _coil, inline=True),
+    "coil": Kind(12, 8, _coil),
     "resistor": Kind(10, 4, _resistor, inline=True),
     "capacitor": Kind(10, 7, _capacitor, inline=True),
     "voltage_source": Kind(10, 8, _voltage_source, inline=True),
