@@ -13,7 +13,7 @@ from injnet.core.circuit import Circuit
 from injnet.core.units import engineering
 from injnet.io.yaml_loader import load_circuit
 from injnet.schematic import build_scene, draw
-from injnet.schematic.symbols import CATALOGUE, KINDS
+from injnet.schematic.symbols import CATALOGUE, KINDS, geometry
 from tests.conftest import MODELS, circuit
 
 SHIPPED = sorted(MODELS.glob("*.yaml"))
@@ -297,3 +297,20 @@ def test_a_subcircuit_instance_collapses_into_one_block():
     assert len(expanded.wires) == len(c.connections)
     for a, b in itertools.combinations(expanded.symbols.values(), 2):
         assert not _overlap(a.box, b.box)
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_every_symbol_stays_inside_its_body(kind):
+    spec = KINDS[kind]
+    w, h = spec.width, max(spec.height, 12.0)
+    layouts = [{"a": (-w / 2, 0.0), "b": (w / 2, 0.0)},
+               {"a": (-w / 2, 0.0), "b": (w / 2, 0.0), "flange": (w / 2, 3.5)},
+               {"a": (w / 2, -4.0), "b": (w / 2, 4.0)},
+               {"p": (-w / 2, 0.0), "n": (w / 2, 0.0), "m_p": (-w / 2, 3.5), "m_n": (w / 2, 3.5)},
+               {"port": (w / 2, 0.0), "flange": (-w / 2, 0.0)}]
+    for ports in layouts:
+        for prim in geometry(kind, w, h, ports):
+            points = getattr(prim, "points", None) or [getattr(prim, "center", None) or prim.at]
+            pad = getattr(prim, "radius", 0.0)
+            for x, y in points:
+                assert abs(x) + pad <= w / 2 + 1e-9 and abs(y) + pad <= h / 2 + 1e-9, (kind, ports)
