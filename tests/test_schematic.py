@@ -229,7 +229,8 @@ def test_pins_in_a_large_circuit_keep_the_drawing_sound():
 @pytest.mark.parametrize("hint, line, fragment", [
     ("layout: {tnak: [0, 0]}", 12, "no component 'tnak' (did you mean: tank?)"),
     ("layout: {tank: [0]}", 12, "expected [column, row]"),
-    ("layout: {tank: [-1, 0]}", 12, "two numbers >= 0"),
+    ("layout: {tank: [-1, 0]}", 12, "both >= 0"),
+    ("layout: {tank: [0.5, 0]}", 12, "a whole column"),
     ("layout: [tank]", 12, "'layout' maps components"),
     ("layout: {a: [2, 0], tank: [2, 1]}", 12, "'a' and 'tank' are joined and pinned to one column"),
 ])

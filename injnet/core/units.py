@@ -6,6 +6,7 @@ registry is built once, when this module is imported.
 
 from __future__ import annotations
 
+import math
 import re
 
 import pint
@@ -60,7 +61,7 @@ def engineering(value: float, unit: str) -> str:
     if unit in ("", "1"):
         return f"{value:.3g}"
     if unit == "rad":
-        return f"{value * 180 / 3.141592653589793:.3g}°"
+        return f"{math.degrees(value):.3g}°"
     if unit == "Pa" and abs(value) < 1e6:
         return f"{value / 1e5:.3g} bar"
     if unit in ("m^2", "m^3") and abs(value) < 1e-2:  # areas and volumes in mm² and mm³

@@ -186,8 +186,9 @@ def _layout(spec: Any, circuit: Circuit, at, line: int) -> dict[str, tuple[float
                                f"{suggest(str(name), circuit.components)}", where)
         if (not isinstance(place, list) or len(place) != 2
                 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in place)
-                or min(place) < 0):
-            raise CircuitError(f"layout of '{name}': expected [column, row], two numbers >= 0 "
+                or min(place) < 0 or place[0] != int(place[0])):
+            raise CircuitError(f"layout of '{name}': expected [column, row], a whole column and "
+                               "a row, both >= 0 "
                                f"(column 0 at the supply side, rows counting down), got {place!r}",
                                where)
         pins[str(name)] = (float(place[0]), float(place[1]))
