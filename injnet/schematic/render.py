@@ -50,9 +50,10 @@ def render(scene: Scene, path: str | Path, dpi: int = 200) -> None:
 
     _wires(ax, scene, _symbols(ax, scene))
     _legend(ax, scene, height)
-    with matplotlib.rc_context({"svg.fonttype": "none"}):
+    with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "injnet"}):
         # a light PNG compression: the default level takes longer than the drawing
-        extra = {"pil_kwargs": {"compress_level": 2}} if fmt == "png" else {}
+        extra = {"pil_kwargs": {"compress_level": 2}} if fmt == "png" else \
+            {"metadata": {"Date": None}}  # the same circuit gives the same file
         fig.savefig(path, format=fmt, dpi=dpi, facecolor="white", **extra)
 
 
