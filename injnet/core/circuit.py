@@ -76,6 +76,8 @@ class Circuit:
     subcircuits: dict[str, Subcircuit] = field(default_factory=dict)
     #: the text of the file it was read from (kept with results)
     text: str | None = None
+    #: hand hints for the schematic: component -> (column, row) it is pinned to
+    layout: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     @property
     def report(self) -> dict[str, dict]:
@@ -250,7 +252,7 @@ class Circuit:
         copy = Circuit(self.name, make_fluid(self.fluid.model_name, **fluid_values), {},
                        list(self.connections), dict(self.settings), self.source, dict(self.where),
                        {k: dict(v) for k, v in self.reports.items()}, {}, dict(self.subcircuits),
-                       self.text)
+                       self.text, dict(self.layout))
 
         def new_value(key: str, own: object, link: str | None) -> tuple[object, str | None]:
             if key in converted:

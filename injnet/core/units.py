@@ -113,3 +113,21 @@ def si_unit_of(value: object) -> str:
 def same_dimension(unit_a: str, unit_b: str) -> bool:
     """Whether two SI unit strings measure the same quantity ("N*s/m" and "kg/s" do)."""
     return _unit(unit_a).dimensionality == _unit(unit_b).dimensionality
+
+
+def engineering(value: float, unit: str) -> str:
+    """``value`` (SI, in ``unit``) as an engineer writes it: "249 µm", "140 MPa", "40 mm³",
+    "60°"; pressures below 1 MPa in bar, angles in degrees."""
+    if unit in ("", "1"):
+        return f"{value:.3g}"
+    if unit == "rad":
+        return f"{math.degrees(value):.3g}°"
+    if unit == "Pa" and abs(value) < 1e6:
+        return f"{value / 1e5:.3g} bar"
+    if unit in ("m^2", "m^3") and abs(value) < 1e-2:  # areas and volumes in mm² and mm³
+        power = int(unit[-1])
+        return f"{float(f'{value * 1e3 ** power:.4g}'):g} mm{'²³'[power - 2]}"
+    if value == 0:
+        return f"0 {_UREG.Unit(unit):~P}"
+    compact = _UREG.Quantity(value, unit).to_compact()
+    return f"{float(f'{compact.magnitude:.4g}'):g} {compact.units:~P}"

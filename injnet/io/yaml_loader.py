@@ -46,7 +46,8 @@ _TOP = {"circuit": "name of the circuit", "description": "free text",
         "connections": "lists of ports joined into one node", "simulation": "run settings",
         "report": "what the results mean: roles of components for summaries",
         "parameters": "parameters of this circuit, used inside as \"@name\"",
-        "ports": "ports a subcircuit exposes: name -> component.port"}
+        "ports": "ports a subcircuit exposes: name -> component.port",
+        "layout": "schematic hints: component -> [column, row] it is drawn at"}
 SIMULATION_KEYS = {"t_end": "s", "dt": "s", "rtol": "1", "max_step": "s", "initialize": ""}
 SUBCIRCUIT = "subcircuit"
 MAX_DEPTH = 16
@@ -145,6 +146,8 @@ class _Flattener:
         self.components: list[_Component] = []
         self.connections: list[tuple[tuple[str, ...], str]] = []
         self.reports: list[tuple[str, Any, str]] = []
+        #: layout hints of every file: (prefix of its names, the hints, the file, their line)
+        self.layouts: list[tuple[str, Any, _File, int]] = []
         #: roles an including file adds to a subcircuit's injector report (its driver, ...)
         self.roles_added: dict[str, tuple[dict, str, str]] = {}
 
@@ -189,6 +192,8 @@ class _Flattener:
         self._connections(file, prefix, children)
         if data.get("report"):
             self.reports.append((path, data["report"], file.at(line_of(data, "report", 1))))
+        if "layout" in data:
+            self.layouts.append((prefix, data["layout"] or {}, file, line_of(data, "layout", 1)))
         ports = self._ports(file, prefix, children)
         if path:
             self.circuit.subcircuits[path] = Subcircuit(
@@ -378,6 +383,8 @@ class _Flattener:
         for ports, where in self.connections:
             circuit.connect(*ports)
             circuit.where[f"connections.{len(circuit.connections) - 1}"] = where
+        for prefix, spec, file, line in self.layouts:
+            circuit.layout.update(_layout(spec, circuit, prefix, file, line))
         added = dict(self.roles_added)
         for path, report, where in self.reports:
             try:
@@ -394,6 +401,35 @@ class _Flattener:
         for path, (_, _, where) in added.items():
             raise CircuitError(f"subcircuit '{path}' has no injector report to add roles to",
                                where)
+
+
+def _layout(spec: Any, circuit: Circuit, prefix: str, file: _File, line: int
+            ) -> dict[str, tuple[float, float]]:
+    """``layout: {rail: [0, 0]}``: the schematic column and row a component is pinned to."""
+    if not isinstance(spec, dict):
+        raise CircuitError("'layout' maps components to [column, row], e.g. {rail: [0, 0]}",
+                           file.at(line))
+    pins = {}
+    for name, place in spec.items():
+        where = file.at(line_of(spec, name, line))
+        full = prefix + str(name)
+        if full not in circuit.components:
+            local = [n[len(prefix):] for n in circuit.components if n.startswith(prefix)]
+            raise CircuitError(f"layout: no component '{name}'{suggest(str(name), local)}", where)
+        if (not isinstance(place, list) or len(place) != 2
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in place)
+                or min(place) < 0 or place[0] != int(place[0])):
+            raise CircuitError(f"layout of '{name}': expected [column, row], a whole column and "
+                               "a row, both >= 0 (column 0 at the supply side, rows counting "
+                               f"down), got {place!r}", where)
+        pins[full] = (float(place[0]), float(place[1]))
+    for ports in circuit.connections:  # two parts joined directly need a channel between them
+        pair = [p.rpartition(".")[0] for p in ports]
+        if len(pair) == 2 and all(n in pins for n in pair) and pins[pair[0]][0] == pins[pair[1]][0]:
+            raise CircuitError(f"layout: '{pair[0][len(prefix):]}' and '{pair[1][len(prefix):]}' "
+                               "are joined and pinned to one column; give them different columns",
+                               file.at(line_of(spec, pair[1][len(prefix):], line)))
+    return pins
 
 
 def _prefixed(roles: dict, scope: str) -> dict:

@@ -1,0 +1,466 @@
+"""The symbol catalogue: which ISO 1219-1 symbol each component type gets, and its geometry.
+
+A component type maps to a *kind* of symbol and to the parameters its label shows (kept here,
+so that components carry no drawing code; a type missing from the table gets a labelled box
+and its given parameters). The geometry of a kind is a list of primitives in millimetres,
+local to the symbol body (origin at its centre, y pointing down), built for the sides the
+layout gave its ports: the renderer only translates and strokes them.
+
+Conventions: hydraulic symbols after ISO 1219-1 (pump/source circle with a filled triangle,
+open tank, throttle arcs, ball or cone on a seat, accumulator-like capsule, cylinder with rod,
+solenoid box with a diagonal, pressure gauge); mechanical parts after the usual mechanics
+sketch (mass block, zigzag spring, dashpot, end stop, hatched frame); electrical parts after
+IEC 60617 (resistor box, coil humps, plate capacitor, earth); magnetic parts as filled flux
+tubes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from ..core.component import Component
+from ..core.declarations import Parameter, Ref, Table
+from ..core.units import engineering
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Stroke:
+    """A polyline (closed if ``closed``), drawn with the body line or filled."""
+
+    points: tuple[Point, ...]
+    closed: bool = False
+    fill: str | None = None  # None, "black", "grey", "white"
+    width: float = 1.0  # relative to the body line
+    dashed: bool = False
+
+
+@dataclass(frozen=True)
+class Circle:
+    center: Point
+    radius: float
+    fill: str | None = None
+
+
+@dataclass(frozen=True)
+class Glyph:
+    """A short text inside a symbol (the "m" of a mass, a block's port names)."""
+
+    at: Point
+    text: str
+    align: str = "center"  # or "left", "right": which end of the text sits at ``at``
+
+
+Primitive = Stroke | Circle | Glyph
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A symbol: body size [mm], the function drawing it for given port positions, and how
+    far its outline reaches sideways (the renderer runs each wire on to it)."""
+
+    width: float
+    height: float
+    draw: Callable[[float, float, dict[str, Point]], list[Primitive]]
+    reach: float | None = None  # half-width of the drawn outline; None: the whole body
+    inline: bool = False  # a two-terminal part drawn from one end to the other (a spring)
+
+    def outline(self, width: float) -> float:
+        """Half-width of the drawn outline of a body ``width`` wide."""
+        return width / 2 if self.reach is None else self.reach
+
+
+def _box(w: float, h: float, fill: str | None = None, width: float = 1.0) -> Stroke:
+    return Stroke(((-w / 2, -h / 2), (w / 2, -h / 2), (w / 2, h / 2), (-w / 2, h / 2)),
+                  closed=True, fill=fill, width=width)
+
+
+def _arc(cx: float, cy: float, r: float, start: float, stop: float, n: int = 14) -> tuple:
+    """Points on a circular arc, angles in degrees (y down: 90 deg points down)."""
+    return tuple((cx + r * math.cos(math.radians(start + (stop - start) * k / n)),
+                  cy + r * math.sin(math.radians(start + (stop - start) * k / n)))
+                 for k in range(n + 1))
+
+
+def _through(w: float) -> Stroke:
+    return Stroke(((-w / 2, 0), (w / 2, 0)))
+
+
+def _side(ports: dict[str, Point], names: tuple[str, ...], default: float) -> float:
+    """-1 if the first named port present sits on the left, +1 on the right."""
+    for name in names:
+        if name in ports:
+            return -1.0 if ports[name][0] < 0 else 1.0
+    return default
+
+
+def _source(w, h, ports):
+    s = _side(ports, ("port",), 1.0)
+    r = 4.0
+    tip = (s * r * 0.95, 0.0)
+    return [Circle((0, 0), r), Stroke((tip, (s * 0.8, -2.2), (s * 0.8, 2.2)), closed=True,
+                                      fill="black")]
+
+
+def _flow_source(w, h, ports):
+    return [*_source(w, h, ports), Stroke(((-3.5, 3.5), (3.5, -3.5)), width=0.8),
+            Stroke(((3.5, -3.5), (1.6, -3.2), (3.2, -1.6)), closed=True, fill="black")]
+
+
+def _tank(w, h, ports):
+    s = _side(ports, ("port",), -1.0)
+    return [Stroke(((s * w / 2, 0), (0, 0), (0, 3.2))),
+            Stroke(((-4, 0.8), (-4, 4), (4, 4), (4, 0.8)), width=1.2)]
+
+
+def _orifice(w, h, ports, variable: bool = False):
+    out = [_through(w), Stroke(_arc(0, -5.2, 4.0, 45, 135)), Stroke(_arc(0, 5.2, 4.0, -45, -135))]
+    if variable:
+        out += [Stroke(((-3.6, 3.6), (3.6, -3.6)), width=0.8),
+                Stroke(((3.6, -3.6), (1.6, -3.3), (3.3, -1.6)), closed=True, fill="black")]
+    return out
+
+
+def _laminar(w, h, ports):
+    # a long narrow passage: two close walls along the line
+    return [_through(w), Stroke(((-4, -1.3), (4, -1.3)), width=1.4),
+            Stroke(((-4, 1.3), (4, 1.3)), width=1.4)]
+
+
+def _seat(o: float) -> Stroke:
+    """The V of a valve seat, its apex upstream and opening towards ``o`` (ISO 1219)."""
+    return Stroke(((o * 2.0, -3.4), (-o * 2.4, 0), (o * 2.0, 3.4)), width=1.2)
+
+
+def _actuated(ports) -> list[Primitive]:
+    """The dashed stub of a valve's mechanical actuation, to its flange port."""
+    if "flange" not in ports:
+        return []
+    x, y = ports["flange"]
+    return [Stroke(((x, y), (x * 0.55, y), (x * 0.55, 0), (0, 0)), dashed=True, width=0.7)]
+
+
+def _seated(w: float, o: float, closer: list[Primitive], far: float) -> list[Primitive]:
+    """A seat opening towards ``o`` with its closing element, the line through both."""
+    return [Stroke(((-o * w / 2, 0), (-o * 2.4, 0))), Stroke(((o * far, 0), (o * w / 2, 0))),
+            _seat(o), *closer]
+
+
+def _ball_valve(w, h, ports):
+    o = -_side(ports, ("a",), -1.0)  # the seat opens away from a, towards b
+    return [*_seated(w, o, [Circle((o * 0.55, 0), 1.8, fill="white")], 2.35), *_actuated(ports)]
+
+
+def _cone_valve(w, h, ports):
+    o = -_side(ports, ("a",), -1.0)
+    cone = Stroke(((-o * 1.0, 0), (o * 2.8, -2.2), (o * 2.8, 2.2)), closed=True, fill="white")
+    return [*_seated(w, o, [cone], 2.8), *_actuated(ports)]
+
+
+def _plate_valve(w, h, ports):
+    s = _side(ports, ("a",), -1.0)
+    return [Stroke(((-w / 2, 0), (w / 2, 0))),
+            Stroke(((-s * 1.2, -3.2), (-s * 1.2, -1.0)), width=1.2),
+            Stroke(((-s * 1.2, 3.2), (-s * 1.2, 1.0)), width=1.2),
+            Stroke(((s * 0.2, -2.6), (s * 0.2, 2.6)), width=2.2), *_actuated(ports)]
+
+
+def _chamber(w, h, ports, gauge: bool = False):
+    r = 3.0
+    top = -h / 2 + (6.0 if gauge else 0.0)
+    outline = (*_arc(0, top + r, r, 180, 360), *_arc(0, h / 2 - r, r, 0, 180))
+    out: list[Primitive] = [Stroke(outline, closed=True, width=1.1)]
+    if gauge:  # ISO 1219 pressure gauge on the chamber: where the result is reported
+        gy = -h / 2 + 2.6
+        out += [Stroke(((0, gy + 2.4), (0, top))), Circle((0, gy), 2.4, fill="white"),
+                Stroke(((-1.5, gy + 1.5), (1.5, gy - 1.5)), width=0.7),
+                Stroke(((1.5, gy - 1.5), (0.4, gy - 1.1), (1.1, gy - 0.4)), closed=True,
+                       fill="black")]
+    return out
+
+
+def _piston(w, h, ports):
+    s = _side(ports, ("flange",), 1.0)  # the rod leaves towards the flange, at its height
+    rod = ports["flange"][1] if "flange" in ports else 0.0
+    # fluid on the rod side (both wires on one side): the piston sits at the far end
+    plate = -s * (3.0 if _side(ports, ("port",), -s) == s else 0.5)
+    return [_box(9, 8, width=1.1), Stroke(((plate, -4), (plate, 4)), width=2),
+            Stroke(((plate, rod), (s * w / 2, rod)), width=1.6)]
+
+
+def _pipe(w, h, ports):
+    return [_through(w), Stroke(((-6, -1.6), (6, -1.6)), width=1.1),
+            Stroke(((-6, 1.6), (6, 1.6)), width=1.1), Stroke(((-6, -1.6), (-6, 1.6)), width=0.7),
+            Stroke(((6, -1.6), (6, 1.6)), width=0.7)]
+
+
+def _mass(w, h, ports):
+    return [_box(8, 6, fill="grey", width=1.2), Glyph((0, 0), "m")]
+
+
+def _spring(w, h, ports):
+    zig = [(-w / 2, 0), (-4, 0)]
+    zig += [(-4 + 8 * (k + 0.5) / 6, -2.5 if k % 2 == 0 else 2.5) for k in range(6)]
+    return [Stroke((*zig, (4, 0), (w / 2, 0)))]
+
+
+def _damper(w, h, ports):
+    return [Stroke(((-w / 2, 0), (-1, 0))), Stroke(((-1, -2.2), (-1, 2.2)), width=1.6),
+            Stroke(((3.5, -3), (-2.5, -3), (-2.5, 3), (3.5, 3))), Stroke(((3.5, -3), (3.5, 3))),
+            Stroke(((3.5, 0), (w / 2, 0)))]
+
+
+def _stop(w, h, ports):
+    return [Stroke(((-w / 2, 0), (-1.2, 0))), Stroke(((-1.2, -3), (-1.2, 3)), width=1.8),
+            Stroke(((1.2, -3), (1.2, 3)), width=1.8), Stroke(((1.2, 0), (w / 2, 0)))]
+
+
+def _rod(w, h, ports):
+    return [Stroke(((-w / 2, 0), (w / 2, 0))), _box(9, 2.2, fill="grey")]
+
+
+def _frame(w, h, ports):
+    s = _side(ports, ("flange", "m", "pin"), 1.0)
+    out: list[Primitive] = [Stroke(((s * w / 2, 0), (0, 0))), Stroke(((0, -3.5), (0, 3.5)), width=1.4)]
+    out += [Stroke(((0, -3 + 1.5 * k), (-s * 1.6, -1.8 + 1.5 * k)), width=0.7) for k in range(5)]
+    return out
+
+
+def _force(w, h, ports, text: str = "F"):
+    s = _side(ports, ("flange",), 1.0)
+    return [Stroke(((-s * 4, 0), (s * w / 2, 0))),
+            Stroke(((s * 3.5, 0), (s * 1.5, -1.4), (s * 1.5, 1.4)), closed=True, fill="black"),
+            Glyph((-s * 1.5, -2.6), text)]
+
+
+def _solenoid(w, h, ports):
+    return [_box(8, 8, width=1.1), Stroke(((-4, 4), (4, -4)))]
+
+
+def _piezo(w, h, ports):
+    return [_box(8, 8, width=1.1), *(Stroke(((-3 + 1.2 * k, -4), (-3 + 1.2 * k, 4)), width=0.6)
+                                     for k in range(6))]
+
+
+def _coil(w, h, ports):
+    """A winding between its pins; a coil that also has magnetic ports (an electromagnetic
+    converter) shows its iron core above the winding, joined to them."""
+    loops: list[Point] = []
+    for k in range(4):
+        loops += _arc(-3 + 2 * k, 0, 1.0, 180, 360, 8)
+    out: list[Primitive] = [Stroke(loops)]
+    ends = {"p": (-4.0, 0.0), "n": (4.0, 0.0)}
+    if {"p", "n"} <= set(ports) and ports["p"][0] > 0 > ports["n"][0]:
+        ends = {"p": (4.0, 0.0), "n": (-4.0, 0.0)}
+    if not ({"m_p", "m_n"} & set(ports)):
+        return [*out, *(_lead(ports[p], ends[p]) for p in ends if p in ports)]
+    out.append(Stroke(((-4, -2.8), (4, -2.8)), width=2.2))
+    for port in ("m_p", "m_n"):
+        if port in ports:
+            x, y = ports[port]
+            out.append(_lead((x, y), (math.copysign(4.0, x), -2.8)))
+    return [*out, *(_lead(ports[p], ends[p]) for p in ends if p in ports)]
+
+
+def _lead(port: Point, end: Point) -> Stroke:
+    """A wire inside a symbol from a port to the terminal it belongs to: across, then up or
+    down."""
+    return Stroke((port, (end[0], port[1]), end), width=0.8)
+
+
+def _resistor(w, h, ports):
+    return [_through(w), _box(7, 2.6, fill="white")]
+
+
+def _capacitor(w, h, ports):
+    return [Stroke(((-w / 2, 0), (-0.8, 0))), Stroke(((-0.8, -3), (-0.8, 3)), width=1.6),
+            Stroke(((0.8, -3), (0.8, 3)), width=1.6), Stroke(((0.8, 0), (w / 2, 0)))]
+
+
+def _voltage_source(w, h, ports):
+    return [_through(w), Circle((0, 0), 3.5, fill="white"), Stroke(((0, -3.5), (0, 3.5)))]
+
+
+def _current_source(w, h, ports):
+    return [_through(w), Circle((0, 0), 3.5, fill="white"), Stroke(((-3.5, 0), (3.5, 0))),
+            Stroke(((0, -3.5), (0, 3.5)))]
+
+
+def _driver(w, h, ports):
+    pulse = ((-4, 2), (-3, 2), (-3, -2.6), (-1.6, -2.6), (-1.6, -1.2), (2.6, -1.2), (2.6, 2),
+             (4, 2))
+    return [_box(11, 7, width=1.1), Stroke(pulse, width=0.8)]
+
+
+def _earth(w, h, ports):
+    s = _side(ports, ("pin", "m"), 1.0)
+    return [Stroke(((s * w / 2, 0), (0, 0), (0, 1))), Stroke(((-3, 1), (3, 1)), width=1.2),
+            Stroke(((-2, 2.2), (2, 2.2)), width=1.2), Stroke(((-1, 3.4), (1, 3.4)), width=1.2)]
+
+
+def _flux_tube(w, h, ports):
+    return [_through(w), _box(7, 3, fill="grey")]
+
+
+def _air_gap(w, h, ports):
+    return [Stroke(((-w / 2, 0), (-1, 0))), _box(1.2, 6, fill="grey"),
+            Stroke(((1, 0), (w / 2, 0))), Stroke(((1.8, -3), (1.8, 3)), width=2.0)]
+
+
+def _plain(w, h, ports):
+    return [_box(w, h, width=1.0)]
+
+
+def _block(w, h, ports):
+    """A subcircuit instance: a box naming each port where it leaves."""
+    names = [Glyph((x - math.copysign(0.8, x), y), port, "right" if x > 0 else "left")
+             for port, (x, y) in ports.items()]
+    return [_box(w, h, width=1.3), *names]
+
+
+KINDS: dict[str, Kind] = {
+    "pressure_source": Kind(10, 10, _source, 4.0),
+    "flow_source": Kind(10, 10, _flow_source, 4.0),
+    "tank": Kind(10, 9, _tank),
+    "orifice": Kind(10, 8, _orifice, inline=True),
+    "variable_orifice": Kind(10, 9, lambda w, h, p: [*_orifice(w, h, p, variable=True),
+                                                     *_actuated(p)]),
+    "laminar": Kind(10, 6, lambda w, h, p: [*_laminar(w, h, p), *_actuated(p)], inline=True),
+    "ball_valve": Kind(10, 8, _ball_valve),
+    "cone_valve": Kind(10, 8, _cone_valve),
+    "plate_valve": Kind(10, 8, _plate_valve),
+    "chamber": Kind(8, 12, _chamber, 3.0),
+    "chamber_gauge": Kind(8, 18, lambda w, h, p: _chamber(w, h, p, gauge=True), 3.0),
+    "piston": Kind(14, 9, _piston, 4.5),
+    "pipe": Kind(16, 6, _pipe, inline=True),
+    "mass": Kind(10, 8, _mass, 4.0),
+    "spring": Kind(12, 6, _spring, inline=True),
+    "damper": Kind(12, 7, _damper, inline=True),
+    "stop": Kind(10, 7, _stop, inline=True),
+    "rod": Kind(12, 4, _rod, inline=True),
+    "frame": Kind(8, 8, _frame),
+    "force": Kind(10, 6, _force),
+    "position": Kind(10, 6, lambda w, h, p: _force(w, h, p, "x")),
+    "solenoid": Kind(12, 10, _solenoid, 4.0),
+    "piezo": Kind(12, 10, _piezo, 4.0),
+    "coil": Kind(12, 8, _coil),
+    "resistor": Kind(10, 4, _resistor, inline=True),
+    "capacitor": Kind(10, 7, _capacitor, inline=True),
+    "voltage_source": Kind(10, 8, _voltage_source, inline=True),
+    "current_source": Kind(10, 8, _current_source, inline=True),
+    "driver": Kind(13, 9, _driver, 5.5),
+    "earth": Kind(8, 7, _earth),
+    "flux_tube": Kind(10, 5, _flux_tube, inline=True),
+    "air_gap": Kind(10, 7, _air_gap, inline=True),
+    "box": Kind(14, 8, _plain),
+    "block": Kind(24, 12, _block),
+}
+
+#: component type -> (symbol kind, parameters its label shows)
+CATALOGUE: dict[str, tuple[str, tuple[str, ...]]] = {
+    "pressure_source": ("pressure_source", ("p",)),
+    "flow_source": ("flow_source", ("mdot",)),
+    "tank": ("tank", ("p",)),
+    "orifice": ("orifice", ("d", "area", "n")),
+    "cavitating_orifice": ("orifice", ("d", "n")),
+    "laminar_leak": ("laminar", ("d", "gap", "length", "K_L")),
+    "nozzle_holes": ("variable_orifice", ("n", "d")),
+    "seat_valve": ("plate_valve", ("d",)),
+    "ball_poppet": ("ball_valve", ("D_b", "D_S")),
+    "cone_poppet": ("cone_valve", ("D_seat", "alpha")),
+    "chamber": ("chamber", ("volume",)),
+    "piston": ("piston", ("D_p", "D_r")),
+    "pipe": ("pipe", ("L", "d", "N")),
+    "mass": ("mass", ("m",)),
+    "spring": ("spring", ("k", "preload")),
+    "damper": ("damper", ("c",)),
+    "contact": ("stop", ("gap", "k")),
+    "rod": ("rod", ("l0", "A")),
+    "fixed": ("frame", ()),
+    "force_source": ("force", ("F",)),
+    "position_source": ("position", ("x",)),
+    "solenoid": ("solenoid", ("N", "R")),
+    "piezo_stack": ("piezo", ("N", "C")),
+    "coil": ("coil", ("N", "R")),
+    "resistor": ("resistor", ("R",)),
+    "capacitor": ("capacitor", ("C",)),
+    "voltage_source": ("voltage_source", ("V",)),
+    "current_source": ("current_source", ("I",)),
+    "peak_and_hold": ("driver", ("i_peak", "i_hold", "ET")),
+    "voltage_pulse": ("driver", ("V_max", "t_hold")),
+    "ground": ("earth", ()),
+    "magnetic_ground": ("earth", ()),
+    "reluctance": ("flux_tube", ("R", "area")),
+    "radial_gap": ("air_gap", ("t",)),
+    "axial_gap": ("air_gap", ("g0", "A")),
+}
+
+
+INLINE_HALF = 4.0  # half the length of an in-line part drawn upright
+
+
+def geometry(kind: str, width: float, height: float, ports: dict[str, Point]) -> list[Primitive]:
+    """The primitives of a symbol of ``kind`` for its ports (local coordinates). An in-line
+    part whose two wires leave on one side is drawn upright between them."""
+    spec = KINDS[kind]
+    if not (spec.inline and len(ports) == 2 and len({x > 0 for x, _ in ports.values()}) == 1):
+        return spec.draw(width, height, ports)
+    scale = 2 * INLINE_HALF / width
+    (xa, ya), (xb, yb) = sorted(ports.values(), key=lambda p: p[1])
+    upright = {"a": (-width / 2, 0.0), "b": (width / 2, 0.0)}
+
+    def turn(p: Point) -> Point:  # the left end goes to the top
+        return (-p[1] * scale, p[0] * scale)
+
+    out: list[Primitive] = [Stroke(((xa, ya), (0, ya), (0, -INLINE_HALF))),
+                            Stroke(((xb, yb), (0, yb), (0, INLINE_HALF)))]
+    for prim in spec.draw(width, height, upright):
+        if isinstance(prim, Stroke):
+            out.append(Stroke(tuple(map(turn, prim.points)), prim.closed, prim.fill, prim.width,
+                              prim.dashed))
+        elif isinstance(prim, Circle):
+            out.append(Circle(turn(prim.center), prim.radius * scale, prim.fill))
+        else:
+            out.append(Glyph(turn(prim.at), prim.text, prim.align))
+    return out
+
+
+def symbol_kind(component: Component) -> str:
+    kind = CATALOGUE.get(component.type_name, ("box", ()))[0]
+    if kind == "orifice" and any(isinstance(v, Table) for v in component.values.values()):
+        return "variable_orifice"  # an area that follows a time table: an adjustable throttle
+    return kind
+
+
+def key_parameters(component: Component, limit: int = 3) -> list[str]:
+    """The label's parameter texts, e.g. ["⌀249 µm"] for an orifice, in engineering units.
+
+    Listed parameters are shown when given and different from their default; a type outside
+    the catalogue shows its first given parameters.
+    """
+    known = CATALOGUE.get(component.type_name)
+    names = known[1] if known else tuple(component.parameters)
+    texts = []
+    for name in names:
+        par = component.parameters.get(name)
+        if par is None or name not in component.values:
+            continue
+        value = component.values[name]
+        if isinstance(value, float) and par.default is not None and value == par.default:
+            continue
+        texts.append(_parameter_text(name, par, value))
+    return texts[:limit]
+
+
+def _parameter_text(name: str, par: Parameter, value: object) -> str:
+    if isinstance(value, Ref):
+        return f"{name} = {value.target}"
+    if isinstance(value, Table):
+        return f"{name} curve" if par.curve else f"{name}(t)"
+    shown = engineering(float(value), par.unit)
+    if "diameter" in par.description:
+        return f"⌀{shown}" if name == "d" else f"{name} ⌀{shown}"
+    return f"{name} {shown}"
