@@ -15,7 +15,17 @@ import pint
 
 from .errors import CircuitError
 
-_UREG = pint.UnitRegistry()
+
+def _registry() -> pint.UnitRegistry:
+    """pint's registry, its parsed definitions cached on disk (a tenth of the start-up time);
+    built from scratch where the user cache cannot be written."""
+    try:
+        return pint.UnitRegistry(cache_folder=":auto:")
+    except Exception:  # noqa: BLE001  (a read-only home must not stop injnet)
+        return pint.UnitRegistry()
+
+
+_UREG = _registry()
 _POWER = re.compile(r"(?<=[A-Za-z])([23])\b")
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 _LONGEST_UNIT = 60  # characters: longer unit texts are refused before pint parses them
