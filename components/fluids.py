@@ -63,7 +63,17 @@ _K_E = ([1.7356e3, -1.0908e1, 2.2976e-2], [7.5540e1], [1.5050, -3.7603e-3],
         [9.4448e-1, 3.9441e-4])
 _K_NU = ([6.4862, -1.5847e-1, 1.6342e-3, -6.0334e-6], [4.0435e-4, -2.3118e-6],
          [1.4346, -6.2288e-3, 3.3500e-5])
-_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(10)
+# The liquid's storage law, precomputed (``_storage_coefficients``): a polynomial in
+# x = ln(1 + p/_LAW_P_SCALE) mapped onto [-1, 1], with coefficients that are Chebyshev series
+# in T. The map is linear in p well below _LAW_P_SCALE and logarithmic above, so the nodes
+# stay dense where E bends (exp(-p/K_E2), K_E2 = 75 bar). With these ranges and degrees the
+# law is within 1e-8 of the integral in ln rho and its implied E within 1e-5 of D18
+# (tests/components/test_fluids.py checks both against a quadrature).
+_LAW_P = (_P_LOW, 4e8)  # [Pa] 0.1 bar to twice the fit's upper end; E held beyond
+_LAW_P_SCALE = 2e7  # [Pa]
+_LAW_T = (283.15, 393.15)  # [K] the fit's range
+_LAW_DEGREES = (16, 10)  # in x and in T
+_CHEB, _POWERS = np.polynomial.chebyshev, np.polynomial.polynomial
 
 
 class ISO4113(Fluid):
@@ -71,13 +81,19 @@ class ISO4113(Fluid):
 
     rho(p, T), E(p, T) and nu(p, T) are the fits D17–D19 as published; c = sqrt(E/rho) (D20).
     Chambers store mass with ``rho_storage``, the state equation that agrees with the D18 bulk
-    modulus: rho_s(p) = rho_D17(1 bar) * exp(int_{1 bar}^{p} dp'/E(p')), the integral by
-    10-point Gauss–Legendre quadrature. The D17 fit is not used for storage because its slope
-    implies a bulk modulus of ~25 GPa at 1 bar (19x the D18 value), which would make
-    low-pressure chambers far too stiff. Over 0.1–200 MPa at 40 degC rho_s stays within 0.21 %
-    of D17, which is D17's own fit error (0.2 %).
+    modulus: rho_s(p) = rho_D17(1 bar) * exp(int_{1 bar}^{p} dp'/E(p')). The D17 fit is not
+    used for storage because its slope implies a bulk modulus of ~25 GPa at 1 bar (19x the D18
+    value), which would make low-pressure chambers far too stiff. Over 0.1–200 MPa at 40 degC
+    rho_s stays within 0.21 % of D17, which is D17's own fit error (0.2 %).
+    The integral is precomputed once from D18 as a polynomial in ln(1 + p/200 bar) whose
+    coefficients are Chebyshev series in T, so the temperature stays a symbol bound late: over
+    0.1 bar–400 MPa and 10–120 degC it is within 1e-8 of the integral in ln rho, and the bulk
+    modulus it implies, rho_s dp/drho_s, within 1e-5 of D18 (whose own fit error is 1.2 %).
+    Everything that depends on T alone (the K_i, the series' coefficients) is built once per
+    temperature symbol and shared by every volume and flow of the circuit.
 
-    Fits valid 0.1–200 MPa and 10–120 degC; below 0.001 bar the fits are held at that value.
+    Fits valid 0.1–200 MPa and 10–120 degC; below 0.001 bar the fits are held at that value,
+    and the storage law holds E above 400 MPa.
     Below 0.1 bar a volume cavitates: its stored density follows a bulk modulus of 10 bar, so an
     expanding volume holds near 0.1 bar (vapour and released gas) instead of going into
     tension; a pseudo-cavitation law, not a two-phase model.
@@ -92,57 +108,113 @@ class ISO4113(Fluid):
 
     def rho(self, p: ca.SX) -> ca.SX:
         """The D17 density fit [kg/m^3]."""
-        return _iso4113_functions()["rho"](p, self.sym["temperature"])
+        return _fit(self._of_temperature()["rho"], p)
 
     def E(self, p: ca.SX) -> ca.SX:  # noqa: N802
-        return _iso4113_functions()["E"](p, self.sym["temperature"])
+        return _fit(self._of_temperature()["E"], ca.fmax(p, _P_LOW)) * 1e6
 
     def rho_storage(self, p: ca.SX) -> ca.SX:
         return ca.exp(self.log_rho_storage(p))
 
     def log_rho_storage(self, p: ca.SX) -> ca.SX:
-        return _iso4113_functions()["log_rho_storage"](p, self.sym["temperature"])
+        return self._liquid(ca.fmax(p, _P_LOW)) + _cavity(p)
+
+    def _liquid(self, p: ca.SX) -> ca.SX:
+        """ln rho_s of the liquid by the series, with E held above its range."""
+        parts = self._of_temperature()
+        inside = ca.fmin(p, _LAW_P[1])
+        return (parts["ln_rho_bar"] + _POWERS.polyval(_law_x(inside), parts["series"])
+                + (p - inside) * parts["slope_end"])
 
     def nu(self, p: ca.SX) -> ca.SX:
-        return _iso4113_functions()["nu"](p, self.sym["temperature"])
+        n1, n2, n3 = self._of_temperature()["nu"]
+        return (n1 + n2 * ca.fmax(p / _BAR, 1e-3) ** n3) * _MM2_S
 
     def p_v(self) -> ca.SX:
         return self.sym["vapour_pressure"]
 
+    def _of_temperature(self) -> dict:
+        """The parts that depend on T alone, built from the temperature symbol once."""
+        T = self.sym["temperature"]
+        cached = self.__dict__.get("_temperature_parts")
+        if cached is None or cached[0] is not T:
+            cached = self.__dict__["_temperature_parts"] = (T, _temperature_parts(T))
+        return cached[1]
 
-@functools.cache
-def _iso4113_functions() -> dict[str, ca.Function]:
-    """D17–D19 as CasADi functions of (p [Pa], T [K]), built once: calling them on symbols
-    inlines the expressions in one C++ call instead of rebuilding them in Python."""
-    p, T = ca.SX.sym("p"), ca.SX.sym("T")
-    t_c = T - 273.15
 
-    def k(coefficients: list[float]) -> ca.SX:
-        return sum(c * t_c**j for j, c in enumerate(coefficients))
+def _table(coefficients: tuple, T):
+    """K_i(T) of Table 2 (T [K], a number or a CasADi expression)."""
+    return [_POWERS.polyval(T - 273.15, row) for row in coefficients]
 
-    def fit(coefs: tuple, pressure: ca.SX) -> ca.SX:
-        k1, k2, k3, k4 = (k(c) for c in coefs)
-        pb = ca.fmax(pressure / _BAR, 1e-3)
-        return k1 + (1 - ca.exp(-pb / k2)) * k3 * pb**k4
 
-    def bulk(pressure: ca.SX) -> ca.SX:
-        return fit(_K_E, pressure) * 1e6
+def _fit(k: list, p):
+    """The form of D17 and D18 [kg/m^3, MPa] at p [Pa] (CasADi SX or DM), held below 0.001 bar."""
+    k1, k2, k3, k4 = k
+    pb = ca.fmax(p / _BAR, 1e-3)
+    return k1 + (1 - ca.exp(-pb / k2)) * k3 * pb**k4
 
+
+def _temperature_parts(T: ca.SX) -> dict:
+    """K_i(T) of D17–D19, ln rho_D17(1 bar), the storage series' coefficients in x and its
+    slope d/dp at the upper end of its range (1/E there)."""
+    parts = {"rho": _table(_K_RHO, T), "E": _table(_K_E, T), "nu": _table(_K_NU, T)}
+    a = _storage_coefficients()
+    y = (2 * T - sum(_LAW_T)) / (_LAW_T[1] - _LAW_T[0])
+    series = np.empty(a.shape[1], dtype=object)  # object array: CasADi entries for polyval
+    series[:] = [_CHEB.chebval(y, a[:, j]) for j in range(a.shape[1])]
+    slope = _POWERS.polyder(a, axis=1).sum(axis=1)  # d/dx at x = 1
+    parts |= {"ln_rho_bar": ca.log(_fit(parts["rho"], _BAR)), "series": series,
+              "slope_end": _CHEB.chebval(y, slope) * _law_dx_dp(_LAW_P[1])}
+    return parts
+
+
+def _law_x(p):
+    """x of the storage series at p [Pa] (CasADi or numpy)."""
+    lo, hi = np.log1p(np.array(_LAW_P) / _LAW_P_SCALE)
+    log1p = np.log1p if isinstance(p, np.ndarray) else ca.log1p
+    return (2 * log1p(p / _LAW_P_SCALE) - (lo + hi)) / (hi - lo)
+
+
+def _law_dx_dp(p):
+    lo, hi = np.log1p(np.array(_LAW_P) / _LAW_P_SCALE)
+    return 2 / ((hi - lo) * (_LAW_P_SCALE + p))
+
+
+def _cavity(p: ca.SX) -> ca.SX:
+    """ln rho_s of the pseudo-cavitation extension below P_LOW (0 above the band)."""
     # below P_LOW a volume that keeps expanding fills with vapour and released gas: the
     # stored density then follows the tiny bulk modulus E_CAVITY, which holds the pressure
-    # near P_LOW (a pseudo-cavitation law) instead of letting the liquid go into tension
-    p_fit = ca.fmax(p, _P_LOW)
-    half = (p_fit - _BAR) / 2
-    integral = sum(w * half / bulk(_BAR + half * (x + 1)) for x, w in zip(_GAUSS_X, _GAUSS_W))
-    # ln of the extension below P_LOW, a smooth softplus so that the capacitance changes
-    # over a band of width _CAVITY_BAND rather than with a kink
+    # near P_LOW (a pseudo-cavitation law) instead of letting the liquid go into tension;
+    # a smooth softplus so that the capacitance changes over a band of width _CAVITY_BAND
+    # rather than with a kink
     u = (_P_LOW - p) / _CAVITY_BAND
-    cavity = -_CAVITY_BAND / _E_CAVITY * (ca.fmax(u, 0) + ca.log1p(ca.exp(-ca.fabs(u))))
-    n1, n2, n3 = (k(c) for c in _K_NU)
-    exprs = {
-        "rho": fit(_K_RHO, p),
-        "E": bulk(p_fit),
-        "log_rho_storage": ca.log(fit(_K_RHO, ca.SX(_BAR))) + integral + cavity,
-        "nu": (n1 + n2 * ca.fmax(p / _BAR, 1e-3) ** n3) * _MM2_S,
-    }
-    return {name: ca.Function(name, [p, T], [e]) for name, e in exprs.items()}
+    return -_CAVITY_BAND / _E_CAVITY * (ca.fmax(u, 0) + ca.log1p(ca.exp(-ca.fabs(u))))
+
+
+@functools.cache
+def _storage_coefficients() -> np.ndarray:
+    """a[i, j] with ln rho_s(p, T) - ln rho_D17(1 bar, T) = sum_ij a_ij T_i(y) x^j, for
+    x = ``_law_x(p)`` and y mapping ``_LAW_T`` linearly onto [-1, 1].
+
+    At each Chebyshev node in T the integrand of the storage law in x, (dp/dx) / E(p) of D18,
+    is interpolated by a Chebyshev series (it is smooth in x) and integrated term by term from
+    1 bar; each coefficient is then interpolated in T. The series in x is stored as powers of
+    x for Horner's rule (2 operations a degree): its power coefficients stay below 0.1, so
+    nothing is lost to cancellation on [-1, 1].
+    """
+    lo, hi = np.log1p(np.array(_LAW_P) / _LAW_P_SCALE)
+    degree_x, degree_t = _LAW_DEGREES
+    nodes = _CHEB.chebpts1(degree_t + 1)
+    rows = []
+    for y in nodes:
+        k = _table(_K_E, ((_LAW_T[1] - _LAW_T[0]) * y + sum(_LAW_T)) / 2)
+
+        def integrand(x: np.ndarray, k: list = k) -> np.ndarray:
+            p = _LAW_P_SCALE * np.expm1((lo + hi + x * (hi - lo)) / 2)
+            bulk = np.array(_fit(k, ca.DM(p))).ravel() * 1e6
+            return 1 / (bulk * _law_dx_dp(p))
+
+        series = _CHEB.chebint(_CHEB.chebinterpolate(integrand, degree_x - 1))
+        series[0] -= _CHEB.chebval(_law_x(np.array(_BAR)), series)
+        rows.append(_CHEB.cheb2poly(series))
+    return _CHEB.chebfit(nodes, np.array(rows), degree_t)

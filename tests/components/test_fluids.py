@@ -1,4 +1,5 @@
-"""Fluids against Table 2 (ISO 4113) evaluated here, and thermodynamic consistency."""
+"""Fluids against Table 2 (ISO 4113) evaluated here, thermodynamic consistency, and the ISO 4113
+storage law against the integral of 1/E computed here by quadrature."""
 
 import math
 
@@ -75,6 +76,65 @@ def test_storage_density_has_the_bulk_modulus_of_the_fit(p_bar):
     # and it stays within the D17 fit error band (0.2 %, plus a margin of 0.05 %)
     assert value(fluid.rho_storage(ca.SX(p))) == pytest.approx(table2(p_bar, 40.0)["rho"],
                                                               rel=2.5e-3)
+
+
+def bulk_modulus(p: np.ndarray, t_c: float) -> np.ndarray:
+    """D18 of Table 2 [Pa] at p [Pa], vectorised."""
+    k = {name: np.polyval(TABLE2[name][::-1], t_c) for name in ("e1", "e2", "e3", "e4")}
+    p_bar = p / 1e5
+    return (k["e1"] + (1 - np.exp(-p_bar / k["e2"])) * k["e3"] * p_bar ** k["e4"]) * 1e6
+
+
+def integral_of_compressibility(p: np.ndarray, t_c: float) -> np.ndarray:
+    """int_{1 bar}^{p} dp'/E(p') at every p of an increasing grid: 8-point Gauss–Legendre on
+    each interval of the grid (the grid's steps are < 1 % of p, where 1/E varies over tens of
+    bar or more: the rule is exact to rounding), summed from 1 bar, which is on the grid."""
+    x, w = np.polynomial.legendre.leggauss(8)
+    lo, hi = p[:-1, None], p[1:, None]
+    nodes = (hi - lo) / 2 * x + (hi + lo) / 2
+    steps = ((hi - lo) / 2 * w / bulk_modulus(nodes, t_c)).sum(axis=1)
+    total = np.concatenate([[0.0], np.cumsum(steps)])
+    return total - total[np.searchsorted(p, 1e5)]
+
+
+def storage_law():
+    """ln rho_s(p, T) and its implied bulk modulus 1/(d ln rho_s/dp), with the temperature a
+    symbol bound late (as in a sweep: one function, every temperature)."""
+    fluid = make_fluid("iso4113")
+    T, p = ca.SX.sym("T"), ca.SX.sym("p")
+    fluid.bind({"temperature": T, "vapour_pressure": ca.SX(2e3)})
+    law = fluid.log_rho_storage(p)
+    return ca.Function("law", [p, T], [law, 1 / ca.jacobian(law, p), fluid.E(p)])
+
+
+# the fit's range, 0.1–200 MPa, and on to 400 MPa, where the storage law's series ends; dense
+STORAGE_GRID = np.unique(np.concatenate([np.geomspace(1e5, 4e8, 3000), np.linspace(1e5, 4e8, 1000)]))
+TEMPERATURES_C = [10.0, 17.3, 25.0, 40.0, 55.5, 70.0, 85.0, 99.9, 110.0, 120.0]
+
+
+def test_storage_law_is_the_integral_of_the_bulk_modulus_at_every_temperature():
+    """ln rho_s = ln rho_D17(1 bar) + int dp/E_D18, |error| <= 1e-7 in ln rho (stored mass
+    1e-7 relative; the law is built for 1e-6 and reaches ~1e-8), over 0.1–400 MPa and
+    10–120 degC with T a symbol; its implied bulk modulus is D18 within 1e-5 (D18's own fit
+    error is 1.2 %)."""
+    law = storage_law().map(STORAGE_GRID.size)
+    for t_c in TEMPERATURES_C:
+        ln_rho, e_implied, e_fit = (np.array(v).ravel()
+                                    for v in law(STORAGE_GRID.reshape(1, -1), t_c + 273.15))
+        truth = math.log(table2(1.0, t_c)["rho"]) + integral_of_compressibility(STORAGE_GRID, t_c)
+        assert np.abs(ln_rho - truth).max() < 1e-7, t_c
+        assert np.abs(e_implied / bulk_modulus(STORAGE_GRID, t_c) - 1).max() < 1e-5, t_c
+        assert np.abs(e_fit / bulk_modulus(STORAGE_GRID, t_c) - 1).max() < 1e-12, t_c
+
+
+def test_storage_law_holds_the_bulk_modulus_beyond_400_mpa():
+    law = storage_law()
+    e_end = bulk_modulus(np.array([4e8]), 40.0)[0]
+    ln_end = float(law(4e8, 313.15)[0])
+    for p in (4.5e8, 1e9, 5e9):
+        ln_rho, e_implied, _ = (float(v) for v in law(p, 313.15))
+        assert e_implied == pytest.approx(e_end, rel=1e-5)
+        assert ln_rho == pytest.approx(ln_end + (p - 4e8) / e_end, rel=1e-6)
 
 
 def test_constant_fluid_state_equation_inverts():
