@@ -1,11 +1,12 @@
 """The ISO 4113 storage law: the precomputed series against the 10-point quadrature it replaced.
 
-Prints, for the law of components/fluids.py and for the quadrature (kept here only as the
-reference: ln rho_D17(1 bar) + 10-point Gauss–Legendre of 1/E_D18 from 1 bar, the cavity as
-in fluids.py):
+Prints, for the law of components/fluids.py and for the law it replaced (kept here only as
+the reference: ln rho_D17(1 bar) + 10-point Gauss–Legendre of 1/E_D18 from 1 bar, the K_i(T)
+of the fits built again in every call, the 2 kPa softplus cavity; its instruction count is
+within 7 % of the replaced code's, 364 against 341 per volume):
 - SX instructions of the storage residual E ln(m / (V rho_s(p))) of one volume and of 26 (the
   solenoid injector's count; the series' temperature part is built once and shared), and the
-  exp/log/pow/sqrt calls among them;
+  calls of exp, log, pow, sqrt and the trigonometric functions among them;
 - the time of one evaluation of those 26 storage residuals and of the solenoid injector's DAE
   residual (the integrator's scaled ode and alg, with its instruction count) in CasADi's
   virtual machine and, with gcc, compiled to C at -O1: batches of 2000 evaluations at one
@@ -37,11 +38,20 @@ MODEL = Path(__file__).resolve().parents[1] / "models" / "solenoid_injector.yaml
 VOLUMES = 26  # storage residuals of the solenoid injector
 BATCH, ROUNDS = 2000, 7
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(10)
-_CALLS = {"exp": ca.OP_EXP, "log": ca.OP_LOG, "pow": ca.OP_POW, "sqrt": ca.OP_SQRT}
+_CALLS = {"exp": ca.OP_EXP, "log": ca.OP_LOG, "log1p": ca.OP_LOG1P, "pow": ca.OP_POW,
+          "sqrt": ca.OP_SQRT, "sin": ca.OP_SIN, "cos": ca.OP_COS, "atan2": ca.OP_ATAN2}
+
+
+def softplus_cavity(p: ca.SX) -> ca.SX:
+    """The cavitation term before: E_cav below 0.1 bar, reached over a softplus of 2 kPa."""
+    band = 2e3
+    u = (fluids._P_LOW - p) / band
+    return -band / fluids._E_CAVITY * (ca.fmax(u, 0) + ca.log1p(ca.exp(-ca.fabs(u))))
 
 
 def quadrature_log_rho_storage(self: fluids.ISO4113, p: ca.SX) -> ca.SX:
-    """The law before the series: the integral by 10-point Gauss–Legendre, held below P_LOW."""
+    """The law before the series: the integral by 10-point Gauss–Legendre, held below 0.1 bar,
+    and the softplus cavity."""
     T = self.sym["temperature"]
 
     def bulk(pressure: ca.SX) -> ca.SX:
@@ -51,7 +61,7 @@ def quadrature_log_rho_storage(self: fluids.ISO4113, p: ca.SX) -> ca.SX:
     integral = sum(w * half / bulk(fluids._BAR + half * (x + 1))
                    for x, w in zip(_GAUSS_X, _GAUSS_W))
     ln_rho_bar = ca.log(fluids._fit(fluids._table(fluids._K_RHO, T), fluids._BAR))
-    return ln_rho_bar + integral + fluids._cavity(p)
+    return ln_rho_bar + integral + softplus_cavity(p)
 
 
 @contextlib.contextmanager

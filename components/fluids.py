@@ -7,6 +7,7 @@ Pressure p [Pa] in, SI properties out. Each model's density and bulk modulus agr
 from __future__ import annotations
 
 import functools
+import math
 
 import casadi as ca
 import numpy as np
@@ -15,9 +16,9 @@ from injnet.core.declarations import Parameter
 from injnet.core.fluid import Fluid
 
 _BAR = 1e5
-_P_LOW = 1e4  # [Pa] lower end of the ISO 4113 state equation (0.1 bar)
-_E_CAVITY = 1e6  # [Pa] bulk modulus of a cavitating volume below P_LOW
-_CAVITY_BAND = 2e3  # [Pa] width of the smooth onset of cavitation
+_P_LOW = 1e4  # [Pa] 0.1 bar: D18 is held below it, the storage law's series starts there
+_E_CAVITY = 1e6  # [Pa] bulk modulus of a cavitating volume below 0.1 bar
+_CAVITATION = (_P_LOW, _BAR)  # [Pa] the ramp from E_CAVITY to the liquid's bulk modulus
 _MM2_S = 1e-6
 
 
@@ -92,11 +93,17 @@ class ISO4113(Fluid):
     Everything that depends on T alone (the K_i, the series' coefficients) is built once per
     temperature symbol and shared by every volume and flow of the circuit.
 
-    Fits valid 0.1–200 MPa and 10–120 degC; below 0.001 bar the fits are held at that value,
-    and the storage law holds E above 400 MPa.
-    Below 0.1 bar a volume cavitates: its stored density follows a bulk modulus of 10 bar, so an
-    expanding volume holds near 0.1 bar (vapour and released gas) instead of going into
-    tension; a pseudo-cavitation law, not a two-phase model.
+    Fits valid 0.1–200 MPa and 10–120 degC; below 0.001 bar the fits are held at that value.
+    ``E`` is the liquid's D18 throughout (held below 0.1 bar). The storage law holds E above
+    400 MPa and, below the fit's range, lets a volume cavitate (``_cavitation``): from 1 bar to
+    0.1 bar its bulk modulus falls from the liquid's to E_cav = 10 bar along a sin^2 ramp and
+    stays at E_cav below, so an expanding volume holds near 0.1 bar (vapour and released gas)
+    instead of going into tension; a pseudo-cavitation law, not a two-phase model. ln rho_s
+    is C2 (up to a jump of 2e-20 Pa^-2 in its curvature at 0.1 bar, where the liquid's E is
+    held) and |dE/dp| stays below pi/2 E_liquid / 0.9 bar, so that a volume passing into
+    cavitation (an injector's sac while the needle lifts inside its seat) bends its pressure
+    history over ~0.2 us (at the sac's ~200 1/s of expansion), which the step-size controller
+    follows; the 2 kPa band at 0.1 bar this replaces bent it within 10 ns.
     The vapour pressure is not in the paper: 2 kPa at 40 degC is assumed, the order of
     magnitude of light mineral oils and diesel fuel (a few hundred Pa to a few kPa).
     """
@@ -117,14 +124,14 @@ class ISO4113(Fluid):
         return ca.exp(self.log_rho_storage(p))
 
     def log_rho_storage(self, p: ca.SX) -> ca.SX:
-        return self._liquid(ca.fmax(p, _P_LOW)) + _cavity(p)
-
-    def _liquid(self, p: ca.SX) -> ca.SX:
-        """ln rho_s of the liquid by the series, with E held above its range."""
+        """The liquid's series less the cavitation ramp on 0.1 bar–400 MPa, continued beyond
+        both ends with the slope there: E_cav (and the liquid's E) below, E held above."""
         parts = self._of_temperature()
-        inside = ca.fmin(p, _LAW_P[1])
+        inside = ca.fmin(ca.fmax(p, _LAW_P[0]), _LAW_P[1])
+        below, above = parts["slopes"]
         return (parts["ln_rho_bar"] + _POWERS.polyval(_law_x(inside), parts["series"])
-                + (p - inside) * parts["slope_end"])
+                - _cavitation(inside, parts["cavitation"])
+                + ca.fmin(p - _LAW_P[0], 0) * below + ca.fmax(p - _LAW_P[1], 0) * above)
 
     def nu(self, p: ca.SX) -> ca.SX:
         n1, n2, n3 = self._of_temperature()["nu"]
@@ -156,15 +163,18 @@ def _fit(k: list, p):
 
 def _temperature_parts(T: ca.SX) -> dict:
     """K_i(T) of D17–D19, ln rho_D17(1 bar), the storage series' coefficients in x and its
-    slope d/dp at the upper end of its range (1/E there)."""
+    slopes d/dp = 1/E at the ends of its range, the constants of the cavitation ramp."""
     parts = {"rho": _table(_K_RHO, T), "E": _table(_K_E, T), "nu": _table(_K_NU, T)}
     a = _storage_coefficients()
     y = (2 * T - sum(_LAW_T)) / (_LAW_T[1] - _LAW_T[0])
     series = np.empty(a.shape[1], dtype=object)  # object array: CasADi entries for polyval
     series[:] = [_CHEB.chebval(y, a[:, j]) for j in range(a.shape[1])]
-    slope = _POWERS.polyder(a, axis=1).sum(axis=1)  # d/dx at x = 1
+    slope = _POWERS.polyder(a, axis=1)
+    below, above = (_CHEB.chebval(y, _POWERS.polyval(x, slope.T)) * _law_dx_dp(end)
+                    for x, end in zip((-1, 1), _LAW_P))
+    cavitation = _cavitation_constants(_fit(parts["E"], _BAR) * 1e6)
     parts |= {"ln_rho_bar": ca.log(_fit(parts["rho"], _BAR)), "series": series,
-              "slope_end": _CHEB.chebval(y, slope) * _law_dx_dp(_LAW_P[1])}
+              "slopes": (below + cavitation["extra"], above), "cavitation": cavitation}
     return parts
 
 
@@ -172,7 +182,7 @@ def _law_x(p):
     """x of the storage series at p [Pa] (CasADi or numpy)."""
     lo, hi = np.log1p(np.array(_LAW_P) / _LAW_P_SCALE)
     log1p = np.log1p if isinstance(p, np.ndarray) else ca.log1p
-    return (2 * log1p(p / _LAW_P_SCALE) - (lo + hi)) / (hi - lo)
+    return 2 / (hi - lo) * log1p(p * (1 / _LAW_P_SCALE)) - (lo + hi) / (hi - lo)
 
 
 def _law_dx_dp(p):
@@ -180,15 +190,34 @@ def _law_dx_dp(p):
     return 2 / ((hi - lo) * (_LAW_P_SCALE + p))
 
 
-def _cavity(p: ca.SX) -> ca.SX:
-    """ln rho_s of the pseudo-cavitation extension below P_LOW (0 above the band)."""
-    # below P_LOW a volume that keeps expanding fills with vapour and released gas: the
-    # stored density then follows the tiny bulk modulus E_CAVITY, which holds the pressure
-    # near P_LOW (a pseudo-cavitation law) instead of letting the liquid go into tension;
-    # a smooth softplus so that the capacitance changes over a band of width _CAVITY_BAND
-    # rather than with a kink
-    u = (_P_LOW - p) / _CAVITY_BAND
-    return -_CAVITY_BAND / _E_CAVITY * (ca.fmax(u, 0) + ca.log1p(ca.exp(-ca.fabs(u))))
+def _cavitation_constants(e_liquid: ca.SX) -> dict:
+    """The numbers of ``_cavitation``, from the liquid's bulk modulus at 1 bar."""
+    width = _CAVITATION[1] - _CAVITATION[0]
+    scale = 2 * width / (math.pi * ca.sqrt(_E_CAVITY * e_liquid))
+    return {"kappa": ca.sqrt(e_liquid / _E_CAVITY), "scale": scale,
+            "offset": math.pi / 2 * scale - width / e_liquid,
+            "per_theta": 2 * width / (math.pi * e_liquid), "extra": 1 / _E_CAVITY - 1 / e_liquid}
+
+
+def _cavitation(p: ca.SX, c: dict) -> ca.SX:
+    """What a volume at p >= 0.1 bar lacks in ln rho_s against the liquid as it cavitates:
+    int_p^{1 bar} beta dp', 0 from 1 bar up.
+
+    beta = 1/E_b - 1/E_liquid is the compressibility added to the liquid's, with
+    E_b = E_cav + (E_liquid - E_cav) sin^2(theta), theta = pi/2 (p - 0.1 bar)/(0.9 bar), in
+    the band 0.1–1 bar (E_liquid at 1 bar; E_b = E_cav below, where the storage law continues
+    with the slope ``extra`` added): a volume that keeps expanding fills with vapour and
+    released gas, and the tiny bulk modulus holds its pressure near 0.1 bar instead of letting
+    the liquid go into tension. sin^2 is flat at both ends, so beta and its slope are
+    continuous, and dE_b/dp stays below pi/2 E_liquid/0.9 bar. In the band,
+    int dtheta/(E_cav + (E_liquid - E_cav) sin^2 theta) = atan(kappa tan theta)/sqrt(E_cav
+    E_liquid), kappa = sqrt(E_liquid/E_cav), written with atan2 to reach theta = pi/2; the
+    integral of 1/E_liquid, linear in theta, is folded into ``offset`` and ``per_theta``.
+    """
+    bottom, top = _CAVITATION
+    theta = math.pi / 2 * (ca.fmin(p, top) - bottom) / (top - bottom)
+    turned = ca.atan2(c["kappa"] * ca.sin(theta), ca.cos(theta))
+    return c["offset"] - c["scale"] * turned + c["per_theta"] * theta
 
 
 @functools.cache

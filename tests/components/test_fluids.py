@@ -137,6 +137,65 @@ def test_storage_law_holds_the_bulk_modulus_beyond_400_mpa():
         assert ln_rho == pytest.approx(ln_end + (p - 4e8) / e_end, rel=1e-6)
 
 
+E_CAV = 1e6  # [Pa] the cavitating volume's bulk modulus, as the docstring states
+
+
+def bulk_modulus_cavitating(p: np.ndarray, t_c: float) -> np.ndarray:
+    """The storage law's bulk modulus below 1 bar as ISO4113's docstring states it: the liquid's
+    compressibility (E held below 0.1 bar) plus that of the cavity, E_b - E_liquid(1 bar), with
+    E_b = E_cav + (E_liquid(1 bar) - E_cav) sin^2(pi/2 (p - 0.1 bar)/0.9 bar), E_cav below."""
+    e_top = bulk_modulus(np.array([1e5]), t_c)[0]
+    theta = np.pi / 2 * np.clip((p - 1e4) / 9e4, 0, 1)
+    e_b = E_CAV + (e_top - E_CAV) * np.sin(theta) ** 2
+    return 1 / (1 / bulk_modulus(np.maximum(p, 1e4), t_c) + 1 / e_b - 1 / e_top)
+
+
+def test_cavitating_volume_follows_the_stated_bulk_modulus_below_1_bar():
+    """ln rho_s(p) - ln rho_s(1 bar) = -int_p^{1 bar} dp'/E_b, by quadrature of the stated E_b
+    (8-point Gauss–Legendre between grid points, 0.1 bar on the grid), from -0.5 bar to 1 bar;
+    the cavitating volume's E is E_cav = 10 bar below 0.1 bar."""
+    grid = np.unique(np.concatenate([np.linspace(-5e4, 1e5, 3001), [1e4]]))
+    x, w = np.polynomial.legendre.leggauss(8)
+    lo, hi = grid[:-1, None], grid[1:, None]
+    law = storage_law().map(grid.size)
+    for t_c in (10.0, 40.0, 120.0):
+        steps = ((hi - lo) / 2 * w / bulk_modulus_cavitating((hi - lo) / 2 * x + (hi + lo) / 2,
+                                                            t_c)).sum(axis=1)
+        truth = -np.concatenate([np.cumsum(steps[::-1])[::-1], [0.0]])
+        ln_rho, e_implied, _ = (np.array(v).ravel() for v in law(grid.reshape(1, -1), t_c + 273.15))
+        assert np.abs(ln_rho - ln_rho[-1] - truth).max() < 1e-7, t_c
+        assert np.abs(e_implied / bulk_modulus_cavitating(grid, t_c) - 1).max() < 1e-5, t_c
+        assert np.abs(e_implied[grid < 1e4] / E_CAV - 1).max() < 1e-6, t_c
+
+
+def test_storage_law_is_c2_and_its_bulk_modulus_changes_gently_through_cavitation():
+    """Value, slope and curvature of ln rho_s are continuous where the cavitation ramp begins
+    and ends (the old 2 kPa band held the liquid's part at 0.1 bar: a kink of 0.15 % in the
+    slope), |dE/dp| stays within pi/2 E(1 bar)/0.9 bar, and the law rises with p everywhere."""
+    fluid = make_fluid("iso4113")
+    T, p = ca.SX.sym("T"), ca.SX.sym("p")
+    fluid.bind({"temperature": T, "vapour_pressure": ca.SX(2e3)})
+    law = fluid.log_rho_storage(p)
+    slope = ca.jacobian(law, p)
+    curvature = ca.jacobian(slope, p)
+    f = ca.Function("f", [p, T], [law, slope, curvature, ca.jacobian(1 / slope, p)])
+    for t_c in (10.0, 40.0, 120.0):
+        band = np.linspace(1e4, 1e5, 2001)
+        _, slopes, curvatures, de_dp = (np.array(v).ravel()
+                                        for v in f.map(band.size)(band.reshape(1, -1), t_c + 273.15))
+        scale = np.abs(curvatures).max()
+        for edge in (1e4, 1e5):
+            below, above = ([float(v) for v in f(q, t_c + 273.15)] for q in (edge - 1e-3, edge + 1e-3))
+            assert above[0] - below[0] == pytest.approx(2e-3 * below[1], rel=1e-3)
+            assert above[1] == pytest.approx(below[1], rel=1e-6)
+            assert abs(above[2] - below[2]) < 1e-4 * scale
+        e_top = bulk_modulus(np.array([1e5]), t_c)[0]
+        assert np.abs(de_dp).max() < 1.01 * np.pi / 2 * e_top / 9e4
+        wide = np.concatenate([np.linspace(-2e5, 1e6, 5000), np.geomspace(1e6, 1e9, 2000)])
+        rising = np.array(f.map(wide.size)(wide.reshape(1, -1), t_c + 273.15)[1]).ravel()
+        assert np.all(rising > 0)
+
+
 def test_constant_fluid_state_equation_inverts():
     fluid = bound("constant", density=830, bulk_modulus=1.5e9, viscosity=2.5e-6)
     for p in (1e5, 5e7, 2e8):
