@@ -7,6 +7,7 @@ Pressure p [Pa] in, SI properties out. Each model's density and bulk modulus agr
 from __future__ import annotations
 
 import functools
+import math
 
 import casadi as ca
 import numpy as np
@@ -15,9 +16,9 @@ from injnet.core.declarations import Parameter
 from injnet.core.fluid import Fluid
 
 _BAR = 1e5
-_P_LOW = 1e4  # [Pa] lower end of the ISO 4113 state equation (0.1 bar)
-_E_CAVITY = 1e6  # [Pa] bulk modulus of a cavitating volume below P_LOW
-_CAVITY_BAND = 2e3  # [Pa] width of the smooth onset of cavitation
+_P_LOW = 1e4  # [Pa] 0.1 bar: D18 is held below it, the storage law's series starts there
+_E_CAVITY = 1e6  # [Pa] bulk modulus of a cavitating volume below 0.1 bar
+_CAVITATION = (_P_LOW, _BAR)  # [Pa] the ramp from E_CAVITY to the liquid's bulk modulus
 _MM2_S = 1e-6
 
 
@@ -63,7 +64,17 @@ _K_E = ([1.7356e3, -1.0908e1, 2.2976e-2], [7.5540e1], [1.5050, -3.7603e-3],
         [9.4448e-1, 3.9441e-4])
 _K_NU = ([6.4862, -1.5847e-1, 1.6342e-3, -6.0334e-6], [4.0435e-4, -2.3118e-6],
          [1.4346, -6.2288e-3, 3.3500e-5])
-_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(10)
+# The liquid's storage law, precomputed (``_storage_coefficients``): a polynomial in
+# x = ln(1 + p/_LAW_P_SCALE) mapped onto [-1, 1], with coefficients that are Chebyshev series
+# in T. The map is linear in p well below _LAW_P_SCALE and logarithmic above, so the nodes
+# stay dense where E bends (exp(-p/K_E2), K_E2 = 75 bar). With these ranges and degrees the
+# law is within 1e-8 of the integral in ln rho and its implied E within 1e-5 of D18
+# (tests/components/test_fluids.py checks both against a quadrature).
+_LAW_P = (_P_LOW, 4e8)  # [Pa] 0.1 bar to twice the fit's upper end; E held beyond
+_LAW_P_SCALE = 2e7  # [Pa]
+_LAW_T = (283.15, 393.15)  # [K] the fit's range
+_LAW_DEGREES = (16, 10)  # in x and in T
+_CHEB, _POWERS = np.polynomial.chebyshev, np.polynomial.polynomial
 
 
 class ISO4113(Fluid):
@@ -71,16 +82,28 @@ class ISO4113(Fluid):
 
     rho(p, T), E(p, T) and nu(p, T) are the fits D17–D19 as published; c = sqrt(E/rho) (D20).
     Chambers store mass with ``rho_storage``, the state equation that agrees with the D18 bulk
-    modulus: rho_s(p) = rho_D17(1 bar) * exp(int_{1 bar}^{p} dp'/E(p')), the integral by
-    10-point Gauss–Legendre quadrature. The D17 fit is not used for storage because its slope
-    implies a bulk modulus of ~25 GPa at 1 bar (19x the D18 value), which would make
-    low-pressure chambers far too stiff. Over 0.1–200 MPa at 40 degC rho_s stays within 0.21 %
-    of D17, which is D17's own fit error (0.2 %).
+    modulus: rho_s(p) = rho_D17(1 bar) * exp(int_{1 bar}^{p} dp'/E(p')). The D17 fit is not
+    used for storage because its slope implies a bulk modulus of ~25 GPa at 1 bar (19x the D18
+    value), which would make low-pressure chambers far too stiff. Over 0.1–200 MPa at 40 degC
+    rho_s stays within 0.21 % of D17, which is D17's own fit error (0.2 %).
+    The integral is precomputed once from D18 as a polynomial in ln(1 + p/200 bar) whose
+    coefficients are Chebyshev series in T, so the temperature stays a symbol bound late: over
+    0.1 bar–400 MPa and 10–120 degC it is within 1e-8 of the integral in ln rho, and the bulk
+    modulus it implies, rho_s dp/drho_s, within 1e-5 of D18 (whose own fit error is 1.2 %).
+    Everything that depends on T alone (the K_i, the series' coefficients) is built once per
+    temperature symbol and shared by every volume and flow of the circuit.
 
     Fits valid 0.1–200 MPa and 10–120 degC; below 0.001 bar the fits are held at that value.
-    Below 0.1 bar a volume cavitates: its stored density follows a bulk modulus of 10 bar, so an
-    expanding volume holds near 0.1 bar (vapour and released gas) instead of going into
-    tension; a pseudo-cavitation law, not a two-phase model.
+    ``E`` is the liquid's D18 throughout (held below 0.1 bar). The storage law holds E above
+    400 MPa and, below the fit's range, lets a volume cavitate (``_cavitation``): from 1 bar to
+    0.1 bar its bulk modulus falls from the liquid's to E_cav = 10 bar along a sin^2 ramp and
+    stays at E_cav below, so an expanding volume holds near 0.1 bar (vapour and released gas)
+    instead of going into tension; a pseudo-cavitation law, not a two-phase model. ln rho_s
+    is C2 (up to a jump of 2e-20 Pa^-2 in its curvature at 0.1 bar, where the liquid's E is
+    held) and |dE/dp| stays below pi/2 E_liquid / 0.9 bar, so that a volume passing into
+    cavitation (an injector's sac while the needle lifts inside its seat) bends its pressure
+    history over ~0.2 us (at the sac's ~200 1/s of expansion), which the step-size controller
+    follows; the 2 kPa band at 0.1 bar this replaces bent it within 10 ns.
     The vapour pressure is not in the paper: 2 kPa at 40 degC is assumed, the order of
     magnitude of light mineral oils and diesel fuel (a few hundred Pa to a few kPa).
     """
@@ -92,57 +115,135 @@ class ISO4113(Fluid):
 
     def rho(self, p: ca.SX) -> ca.SX:
         """The D17 density fit [kg/m^3]."""
-        return _iso4113_functions()["rho"](p, self.sym["temperature"])
+        return _fit(self._of_temperature()["rho"], p)
 
     def E(self, p: ca.SX) -> ca.SX:  # noqa: N802
-        return _iso4113_functions()["E"](p, self.sym["temperature"])
+        return _fit(self._of_temperature()["E"], ca.fmax(p, _P_LOW)) * 1e6
 
     def rho_storage(self, p: ca.SX) -> ca.SX:
         return ca.exp(self.log_rho_storage(p))
 
     def log_rho_storage(self, p: ca.SX) -> ca.SX:
-        return _iso4113_functions()["log_rho_storage"](p, self.sym["temperature"])
+        """The liquid's series less the cavitation ramp on 0.1 bar–400 MPa, continued beyond
+        both ends with the slope there: E_cav (and the liquid's E) below, E held above."""
+        parts = self._of_temperature()
+        inside = ca.fmin(ca.fmax(p, _LAW_P[0]), _LAW_P[1])
+        below, above = parts["slopes"]
+        return (parts["ln_rho_bar"] + _POWERS.polyval(_law_x(inside), parts["series"])
+                - _cavitation(inside, parts["cavitation"])
+                + ca.fmin(p - _LAW_P[0], 0) * below + ca.fmax(p - _LAW_P[1], 0) * above)
 
     def nu(self, p: ca.SX) -> ca.SX:
-        return _iso4113_functions()["nu"](p, self.sym["temperature"])
+        n1, n2, n3 = self._of_temperature()["nu"]
+        return (n1 + n2 * ca.fmax(p / _BAR, 1e-3) ** n3) * _MM2_S
 
     def p_v(self) -> ca.SX:
         return self.sym["vapour_pressure"]
 
+    def _of_temperature(self) -> dict:
+        """The parts that depend on T alone, built from the temperature symbol once."""
+        T = self.sym["temperature"]
+        cached = self.__dict__.get("_temperature_parts")
+        if cached is None or cached[0] is not T:
+            cached = self.__dict__["_temperature_parts"] = (T, _temperature_parts(T))
+        return cached[1]
+
+
+def _table(coefficients: tuple, T):
+    """K_i(T) of Table 2 (T [K], a number or a CasADi expression)."""
+    return [_POWERS.polyval(T - 273.15, row) for row in coefficients]
+
+
+def _fit(k: list, p):
+    """The form of D17 and D18 [kg/m^3, MPa] at p [Pa] (CasADi SX or DM), held below 0.001 bar."""
+    k1, k2, k3, k4 = k
+    pb = ca.fmax(p / _BAR, 1e-3)
+    return k1 + (1 - ca.exp(-pb / k2)) * k3 * pb**k4
+
+
+def _temperature_parts(T: ca.SX) -> dict:
+    """K_i(T) of D17–D19, ln rho_D17(1 bar), the storage series' coefficients in x and its
+    slopes d/dp = 1/E at the ends of its range, the constants of the cavitation ramp."""
+    parts = {"rho": _table(_K_RHO, T), "E": _table(_K_E, T), "nu": _table(_K_NU, T)}
+    a = _storage_coefficients()
+    y = (2 * T - sum(_LAW_T)) / (_LAW_T[1] - _LAW_T[0])
+    series = np.empty(a.shape[1], dtype=object)  # object array: CasADi entries for polyval
+    series[:] = [_CHEB.chebval(y, a[:, j]) for j in range(a.shape[1])]
+    slope = _POWERS.polyder(a, axis=1)
+    below, above = (_CHEB.chebval(y, _POWERS.polyval(x, slope.T)) * _law_dx_dp(end)
+                    for x, end in zip((-1, 1), _LAW_P))
+    cavitation = _cavitation_constants(_fit(parts["E"], _BAR) * 1e6)
+    parts |= {"ln_rho_bar": ca.log(_fit(parts["rho"], _BAR)), "series": series,
+              "slopes": (below + cavitation["extra"], above), "cavitation": cavitation}
+    return parts
+
+
+def _law_x(p):
+    """x of the storage series at p [Pa] (CasADi or numpy)."""
+    lo, hi = np.log1p(np.array(_LAW_P) / _LAW_P_SCALE)
+    log1p = np.log1p if isinstance(p, np.ndarray) else ca.log1p
+    return 2 / (hi - lo) * log1p(p * (1 / _LAW_P_SCALE)) - (lo + hi) / (hi - lo)
+
+
+def _law_dx_dp(p):
+    lo, hi = np.log1p(np.array(_LAW_P) / _LAW_P_SCALE)
+    return 2 / ((hi - lo) * (_LAW_P_SCALE + p))
+
+
+def _cavitation_constants(e_liquid: ca.SX) -> dict:
+    """The numbers of ``_cavitation``, from the liquid's bulk modulus at 1 bar."""
+    width = _CAVITATION[1] - _CAVITATION[0]
+    scale = 2 * width / (math.pi * ca.sqrt(_E_CAVITY * e_liquid))
+    return {"kappa": ca.sqrt(e_liquid / _E_CAVITY), "scale": scale,
+            "offset": math.pi / 2 * scale - width / e_liquid,
+            "per_theta": 2 * width / (math.pi * e_liquid), "extra": 1 / _E_CAVITY - 1 / e_liquid}
+
+
+def _cavitation(p: ca.SX, c: dict) -> ca.SX:
+    """What a volume at p >= 0.1 bar lacks in ln rho_s against the liquid as it cavitates:
+    int_p^{1 bar} beta dp', 0 from 1 bar up.
+
+    beta = 1/E_b - 1/E_liquid is the compressibility added to the liquid's, with
+    E_b = E_cav + (E_liquid - E_cav) sin^2(theta), theta = pi/2 (p - 0.1 bar)/(0.9 bar), in
+    the band 0.1–1 bar (E_liquid at 1 bar; E_b = E_cav below, where the storage law continues
+    with the slope ``extra`` added): a volume that keeps expanding fills with vapour and
+    released gas, and the tiny bulk modulus holds its pressure near 0.1 bar instead of letting
+    the liquid go into tension. sin^2 is flat at both ends, so beta and its slope are
+    continuous, and dE_b/dp stays below pi/2 E_liquid/0.9 bar. In the band,
+    int dtheta/(E_cav + (E_liquid - E_cav) sin^2 theta) = atan(kappa tan theta)/sqrt(E_cav
+    E_liquid), kappa = sqrt(E_liquid/E_cav), written with atan2 to reach theta = pi/2; the
+    integral of 1/E_liquid, linear in theta, is folded into ``offset`` and ``per_theta``.
+    """
+    bottom, top = _CAVITATION
+    theta = math.pi / 2 * (ca.fmin(p, top) - bottom) / (top - bottom)
+    turned = ca.atan2(c["kappa"] * ca.sin(theta), ca.cos(theta))
+    return c["offset"] - c["scale"] * turned + c["per_theta"] * theta
+
 
 @functools.cache
-def _iso4113_functions() -> dict[str, ca.Function]:
-    """D17–D19 as CasADi functions of (p [Pa], T [K]), built once: calling them on symbols
-    inlines the expressions in one C++ call instead of rebuilding them in Python."""
-    p, T = ca.SX.sym("p"), ca.SX.sym("T")
-    t_c = T - 273.15
+def _storage_coefficients() -> np.ndarray:
+    """a[i, j] with ln rho_s(p, T) - ln rho_D17(1 bar, T) = sum_ij a_ij T_i(y) x^j, for
+    x = ``_law_x(p)`` and y mapping ``_LAW_T`` linearly onto [-1, 1].
 
-    def k(coefficients: list[float]) -> ca.SX:
-        return sum(c * t_c**j for j, c in enumerate(coefficients))
+    At each Chebyshev node in T the integrand of the storage law in x, (dp/dx) / E(p) of D18,
+    is interpolated by a Chebyshev series (it is smooth in x) and integrated term by term from
+    1 bar; each coefficient is then interpolated in T. The series in x is stored as powers of
+    x for Horner's rule (2 operations a degree): its power coefficients stay below 0.1, so
+    nothing is lost to cancellation on [-1, 1].
+    """
+    lo, hi = np.log1p(np.array(_LAW_P) / _LAW_P_SCALE)
+    degree_x, degree_t = _LAW_DEGREES
+    nodes = _CHEB.chebpts1(degree_t + 1)
+    rows = []
+    for y in nodes:
+        k = _table(_K_E, ((_LAW_T[1] - _LAW_T[0]) * y + sum(_LAW_T)) / 2)
 
-    def fit(coefs: tuple, pressure: ca.SX) -> ca.SX:
-        k1, k2, k3, k4 = (k(c) for c in coefs)
-        pb = ca.fmax(pressure / _BAR, 1e-3)
-        return k1 + (1 - ca.exp(-pb / k2)) * k3 * pb**k4
+        def integrand(x: np.ndarray, k: list = k) -> np.ndarray:
+            p = _LAW_P_SCALE * np.expm1((lo + hi + x * (hi - lo)) / 2)
+            bulk = np.array(_fit(k, ca.DM(p))).ravel() * 1e6
+            return 1 / (bulk * _law_dx_dp(p))
 
-    def bulk(pressure: ca.SX) -> ca.SX:
-        return fit(_K_E, pressure) * 1e6
-
-    # below P_LOW a volume that keeps expanding fills with vapour and released gas: the
-    # stored density then follows the tiny bulk modulus E_CAVITY, which holds the pressure
-    # near P_LOW (a pseudo-cavitation law) instead of letting the liquid go into tension
-    p_fit = ca.fmax(p, _P_LOW)
-    half = (p_fit - _BAR) / 2
-    integral = sum(w * half / bulk(_BAR + half * (x + 1)) for x, w in zip(_GAUSS_X, _GAUSS_W))
-    # ln of the extension below P_LOW, a smooth softplus so that the capacitance changes
-    # over a band of width _CAVITY_BAND rather than with a kink
-    u = (_P_LOW - p) / _CAVITY_BAND
-    cavity = -_CAVITY_BAND / _E_CAVITY * (ca.fmax(u, 0) + ca.log1p(ca.exp(-ca.fabs(u))))
-    n1, n2, n3 = (k(c) for c in _K_NU)
-    exprs = {
-        "rho": fit(_K_RHO, p),
-        "E": bulk(p_fit),
-        "log_rho_storage": ca.log(fit(_K_RHO, ca.SX(_BAR))) + integral + cavity,
-        "nu": (n1 + n2 * ca.fmax(p / _BAR, 1e-3) ** n3) * _MM2_S,
-    }
-    return {name: ca.Function(name, [p, T], [e]) for name, e in exprs.items()}
+        series = _CHEB.chebint(_CHEB.chebinterpolate(integrand, degree_x - 1))
+        series[0] -= _CHEB.chebval(_law_x(np.array(_BAR)), series)
+        rows.append(_CHEB.cheb2poly(series))
+    return _CHEB.chebfit(nodes, np.array(rows), degree_t)
