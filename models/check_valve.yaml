@@ -14,6 +14,7 @@
 #   supply 0 -> 10 MPa in 1 ms, held, back to 0 by 4 ms; delivery 100 mm3 draining through
 #   a 0.5 mm orifice to 1 bar; ISO 4113 at 40 degC
 circuit: check_valve
+description: "spring-loaded check valve between a rising and falling supply and a draining chamber"
 fluid: {model: iso4113, temperature: 40 degC}
 components:
   supply:

@@ -15,6 +15,7 @@
 #                                       CRI control chambers (a few to a few tens of mm3)
 #   return 1 bar, ISO 4113 at 40 degC   the paper's test oil at a typical test temperature
 circuit: control_volume
+description: "injector control volume: feed hole Z, discharge hole A opened by a prescribed valve"
 fluid: {model: iso4113, temperature: 40 degC}
 components:
   rail: {type: pressure_source, p: 140 MPa}

@@ -19,6 +19,7 @@
 #   injector
 #   leaks: piston and needle guides, 2.5 um annuli; back pressure 4 MPa; ISO 4113 at 40 degC
 circuit: piezo_injector
+description: "piezo common-rail injector (piezo paper, P1-P26): stack, ball valve, needle, nozzle"
 fluid: {model: iso4113, temperature: 40 degC}
 components:
   rail:          {type: pressure_source, p: 160 MPa}

@@ -12,6 +12,7 @@
 #     tappet-ball 5 um; rail 100 MPa through a 0.3 mm feed into 200 mm3; low side 50 mm3
 #     drained through 0.5 mm to 1 bar; ISO 4113 at 40 degC
 circuit: piezo_poppet
+description: "piezo stack opening a ball poppet between high- and low-pressure chambers"
 fluid: {model: iso4113, temperature: 40 degC}
 components:
   drive:  {type: voltage_pulse, V_max: 150 V, t_start: 0.1 ms, t_rise: 0.1 ms, t_hold: 0.5 ms,

@@ -15,6 +15,7 @@
 #   stops: 5e7 N/m, 300 N s/m            stiff steel contacts, damped (assumed); the armature
 #                                        starts at rest on its seat, pressed 0.4 um in
 circuit: solenoid_actuator
+description: "solenoid valve actuator: peak-and-hold driver, D26 magnetic circuit, armature"
 components:
   driver:
     type: peak_and_hold

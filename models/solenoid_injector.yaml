@@ -57,6 +57,7 @@
 #   4.15 mm x 10 mm; needle guide 4 mm x 8 mm); R_T 1 mm; back pressure 4 MPa (a rate-meter
 #   test bench), tank 1 bar; ISO 4113 at 40 degC
 circuit: solenoid_injector
+description: "solenoid common-rail injector, Bosch UNIJET type (Dongiovanni & Coppo, D1-D41)"
 fluid: {model: iso4113, temperature: 40 degC}
 components:
   # --- rail, line, inlet -------------------------------------------------------------------

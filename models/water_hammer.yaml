@@ -11,6 +11,7 @@
 #   = 0.7 (pi/4 (1 mm)^2) sqrt(2 rho (10 MPa - 1 bar)), rho = 835.5 kg/m3 (v0 = 1.08 m/s),
 #   so the run starts near steady state; Joukowsky: rho c v0 = 1.19 MPa
 circuit: water_hammer
+description: "water hammer: a reservoir, a 3 m steel line and a valve that shuts in 0.1 ms"
 fluid: {model: constant, density: 830, bulk_modulus: 1.5 GPa, viscosity: 2.5 mm^2/s}
 components:
   reservoir: {type: chamber, volume: 1 m^3, p0: 10 MPa}
@@ -31,4 +32,8 @@ connections:
   - [reservoir.port, line.a]
   - [line.b, valve.a]
   - [valve.b, tank.port]
+report:
+  # the pressure at the valve end of the line (point 50 of 0..50), at its middle, and the
+  # flow through the valve as it shuts
+  plot: {columns: ["line.p[50]", "line.p[25]", valve.mdot]}
 simulation: {t_end: 20 ms, dt: 10 us, rtol: 1e-6}

@@ -11,6 +11,8 @@ Format::
       - [rail.port, z.a]
       - [z.b, cv.port, a.a]      # one node: every listed port joined
     simulation: {t_end: 5 ms, dt: 10 us, rtol: 1e-6}
+    report:                    # optional: roles for the injection summary, columns to plot
+      plot: {columns: [cv.p, z.mdot]}
 """
 
 from __future__ import annotations
@@ -142,7 +144,7 @@ def parse_circuit(text: str, source: str = "<string>") -> Circuit:
     report = data.get("report") or {}
     if report:
         try:
-            circuit.report = {k: dict(v) for k, v in report.items()}
+            circuit.report = {k: dict(v) if isinstance(v, dict) else v for k, v in report.items()}
             check_roles(circuit)
         except (InjnetError, TypeError, ValueError, AttributeError) as err:
             message = err.message if isinstance(err, InjnetError) else str(err)
