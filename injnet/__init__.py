@@ -9,11 +9,12 @@ from . import components  # noqa: E402,F401,I001  (registers the component libra
 from .api import compile_circuit, load_circuit, simulate
 from .core.circuit import Circuit
 from .core.errors import CircuitError, InjnetError, SolverError, StructureError
+from .io.results_file import load_results
 from .solver.results import Results
 from .solver.simulate import Simulator
 
 __all__ = [
     "Circuit", "CircuitError", "InjnetError", "Results", "Simulator", "SolverError",
-    "StructureError", "compile_circuit", "load_circuit", "simulate",
+    "StructureError", "compile_circuit", "load_circuit", "load_results", "simulate",
 ]
 __version__ = "0.1.0"

@@ -10,6 +10,8 @@ from .compiler.dae import Model, compile_circuit
 from .core.circuit import Circuit
 from .core.declarations import Parameter, Ref, Table
 from .core.errors import CircuitError, InjnetError, suggest
+from .core.units import to_si
+from .io.results_file import run_metadata
 from .io.yaml_loader import load_circuit
 from .solver.results import Results
 from .solver.simulate import Simulator
@@ -93,16 +95,31 @@ def _values(circuit: Circuit) -> dict[str, float]:
     return values
 
 
-def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | None = None,
-             dt: float | None = None, rtol: float | None = None,
-             overrides: Mapping[str, object] | None = None) -> Results:
+def _times(**settings: object) -> list[float | None]:
+    """Run settings given as numbers (SI) or unit strings ("3 ms") as SI floats, in the order
+    given (``rtol`` is dimensionless); a clear error names the setting that is wrong."""
+    out: list[float | None] = []
+    for name, value in settings.items():
+        try:
+            out.append(None if value is None else to_si(value, "1" if name == "rtol" else "s"))
+        except InjnetError as err:
+            raise CircuitError(f"{name}: {err.message}") from None
+    return out
+
+
+def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | str | None = None,
+             dt: float | str | None = None, rtol: float | str | None = None,
+             overrides: Mapping[str, object] | None = None,
+             max_step: float | str | None = None) -> Results:
     """Simulate a circuit (object, file path, compiled model or simulator).
 
+    ``t_end``, ``dt`` (output interval) and ``max_step`` are seconds or unit strings ("3 ms");
     ``overrides`` {"comp.param": value} change parameters without editing the file. A circuit
     is compiled once per structure: new numbers for parameters of the compiled DAE are passed
     to the same integrator; a change of structure (an optional parameter that was left out, a
     time table, a structural parameter) compiles anew.
     """
+    t_end, dt, rtol, max_step = _times(t_end=t_end, dt=dt, rtol=rtol, max_step=max_step)
     if isinstance(circuit, (str, Path)):
         circuit = load_circuit(circuit)
     overrides = dict(overrides or {})
@@ -125,11 +142,11 @@ def simulate(circuit: Circuit | Model | Simulator | str | Path, t_end: float | N
     t_end = t_end if t_end is not None else settings.get("t_end")
     if t_end is None:
         raise CircuitError("no end time: pass t_end (CLI --t-end) or write simulation: {t_end: ...}")
-    return simulator.run(
-        t_end,
-        dt=dt if dt is not None else settings.get("dt"),
-        rtol=rtol if rtol is not None else settings.get("rtol", 1e-6),
-        parameters=numeric,
-        max_step=settings.get("max_step", 0.0),
-        initialize=str(settings.get("initialize", "given")),
-    )
+    used = {"t_end": t_end, "dt": dt if dt is not None else settings.get("dt"),
+            "rtol": rtol if rtol is not None else settings.get("rtol", 1e-6),
+            "max_step": max_step if max_step is not None else settings.get("max_step", 0.0),
+            "initialize": str(settings.get("initialize", "given"))}
+    results = simulator.run(used.pop("t_end"), parameters=numeric, **used)  # type: ignore[arg-type]
+    results.metadata = run_metadata(circuit, simulator.model, numeric, overrides,
+                                    {"t_end": t_end, **used})
+    return results

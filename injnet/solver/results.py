@@ -1,18 +1,12 @@
-"""Simulation results: named trajectories in SI units, CSV export, and plots."""
+"""Simulation results: named trajectories in SI units; files (``injnet.io.results_file``) and
+plots (``injnet.io.plotting``) are written by the io layer, to which the methods here delegate."""
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-
-# Display scaling for plots only; data stay SI.
-_DISPLAY = {"Pa": ("MPa", 1e-6), "m": ("mm", 1e3), "kg/s": ("g/s", 1e3), "m/s": ("m/s", 1.0),
-            "N": ("N", 1.0), "kg": ("mg", 1e6), "m^3/s": ("mm³/ms", 1e6), "A": ("A", 1.0),
-            "V": ("V", 1.0)}
-_DEFAULT_PLOTTED = ("p", "x", "mdot", "F", "i")
 
 
 @dataclass
@@ -25,6 +19,9 @@ class Results:
     stats: dict[str, float] = field(default_factory=dict)
     #: every state and algebraic unknown at the end time, by name (to continue or inspect)
     final: dict[str, float] = field(default_factory=dict)
+    #: where the run comes from: injnet version, circuit name and text, parameter values,
+    #: run settings (kept in Parquet files)
+    metadata: dict[str, object] = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name == "time":
@@ -42,42 +39,44 @@ class Results:
     def names(self) -> list[str]:
         return ["time", *self.columns]
 
+    def save(self, path: str | Path) -> None:
+        """Write a results file; the extension chooses the format: ``.csv`` (a units row
+        under the names) or ``.parquet`` (units and the run's metadata kept)."""
+        from ..io.results_file import write_results
+
+        write_results(self, path)
+
     def to_csv(self, path: str | Path) -> None:
-        """Write ``time`` and every column, SI units, unit row as a comment-free second header."""
-        names = list(self.columns)
-        with open(path, "w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(["time", *names])
-            data = np.column_stack([self.time, *(self.columns[n] for n in names)])
-            writer.writerows([[f"{v:.10g}" for v in row] for row in data])
+        """Write ``time`` and every column as CSV: the names, a row of SI units, the values."""
+        from ..io.results_file import _write_csv
+
+        _write_csv(self, path)
+
+    def to_parquet(self, path: str | Path) -> None:
+        """Write a Parquet file with units and metadata (needs ``pip install 'injnet[results]'``)."""
+        from ..io.results_file import _write_parquet
+
+        _write_parquet(self, path)
+
+    def to_pandas(self):
+        """A pandas DataFrame: ``time`` and every column in SI; ``df.attrs["units"]`` maps each
+        name to its unit and ``df.attrs["metadata"]`` holds the run's record."""
+        try:
+            import pandas as pd
+        except ImportError:
+            from ..core.errors import InjnetError
+
+            raise InjnetError("Results.to_pandas needs pandas: pip install 'injnet[results]'") \
+                from None
+        frame = pd.DataFrame({"time": self.time, **self.columns})
+        frame.attrs["units"] = {"time": "s", **self.units}
+        frame.attrs["metadata"] = dict(self.metadata)
+        return frame
 
     def plot(self, path: str | Path | None = None, columns: list[str] | None = None):
-        """Plot columns (default: pressures, positions, mass flows, forces, currents) on a shared time
-        axis, one panel per unit; save to ``path`` if given. Returns the matplotlib figure."""
-        import matplotlib
+        """Plot columns (default: pressures, positions, mass flows, forces, currents) against
+        time, one panel per unit, in engineering units; save to ``path`` if given. Returns the
+        matplotlib figure."""
+        from ..io.plotting import plot_columns
 
-        if path is not None:
-            matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        if columns is None:
-            columns = [n for n in self.columns if n.rsplit(".", 1)[-1] in _DEFAULT_PLOTTED]
-        columns = [n for n in columns if n in self.columns]
-        groups: dict[str, list[str]] = {}
-        for name in columns:
-            groups.setdefault(self.units.get(name, ""), []).append(name)
-        fig, axes = plt.subplots(max(len(groups), 1), 1, sharex=True,
-                                 figsize=(8, 2.2 * max(len(groups), 1) + 0.6), squeeze=False)
-        for ax, (unit, names) in zip(axes[:, 0], groups.items()):
-            label, scale = _DISPLAY.get(unit, (unit, 1.0))
-            for name in names:
-                ax.plot(self.time * 1e3, self.columns[name] * scale, label=name)
-            ax.set_ylabel(f"[{label}]")
-            ax.grid(True, alpha=0.3)
-            ax.legend(loc="best", fontsize=8)
-        axes[-1, 0].set_xlabel("time [ms]")
-        fig.tight_layout()
-        if path is not None:
-            fig.savefig(path, dpi=110)
-            plt.close(fig)
-        return fig
+        return plot_columns(self, columns, path)

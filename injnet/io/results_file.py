@@ -1,0 +1,177 @@
+"""Results files: CSV for anyone, Parquet for keeping; the format is chosen by the extension.
+
+- ``.csv``: a header row of column names, a row of their SI units, then one row per output
+  time (10 significant digits). Plain text: no metadata.
+- ``.parquet`` (needs pyarrow: ``pip install 'injnet[results]'``): float64 columns, each with
+  its unit in the field metadata, and under the schema key ``injnet`` a JSON record of the run:
+  injnet's version, the circuit's name and text, the parameter values used, the run settings,
+  the solver statistics and the final values of every unknown.
+
+Column names are kept whole: ``line.p[50]`` and ``noz.needle.x`` are names, never split.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Mapping
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from ..core.circuit import Circuit
+from ..core.declarations import Ref, Table
+from ..core.errors import InjnetError
+from ..solver.results import Results
+
+FORMATS = (".csv", ".parquet")
+_KEY = b"injnet"
+
+
+def results_format(path: str | Path) -> str:
+    suffix = Path(path).suffix.lower()
+    if suffix not in FORMATS:
+        raise InjnetError(f"results file '{path}': unknown format '{suffix or '(none)'}'; "
+                          f"write {' or '.join(FORMATS)}")
+    return suffix
+
+
+def _pyarrow():
+    try:
+        import pyarrow
+        import pyarrow.parquet
+    except ImportError:
+        raise InjnetError("Parquet files need pyarrow: pip install 'injnet[results]'") from None
+    return pyarrow
+
+
+def write_results(results: Results, path: str | Path) -> None:
+    """Write ``results`` to ``path`` (.csv or .parquet)."""
+    if results_format(path) == ".csv":
+        _write_csv(results, path)
+    else:
+        _write_parquet(results, path)
+
+
+def load_results(path: str | Path) -> Results:
+    """Read a results file written by injnet (.csv or .parquet) back into ``Results``."""
+    kind = results_format(path)
+    if not Path(path).exists():
+        raise InjnetError(f"results file '{path}' does not exist")
+    return _read_csv(path) if kind == ".csv" else _read_parquet(path)
+
+
+def run_metadata(circuit: Circuit | object, model, numeric: Mapping[str, float],
+                 overrides: Mapping[str, object], settings: Mapping[str, object]) -> dict:
+    """The record of a run that a results file keeps: injnet's version, the circuit (name,
+    file and text), every parameter value used (SI; time tables as [[t, v], ...], references
+    as "@comp.param"), the overrides as given, the run settings and the declared plot columns.
+    ``circuit`` is the Circuit that ran (overrides applied), or a compiled model."""
+    from .. import __version__
+
+    record: dict[str, object] = {
+        "injnet_version": __version__, "circuit": getattr(model, "name", ""),
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "overrides": {k: v if isinstance(v, (int, float)) else str(v) for k, v in overrides.items()},
+        "settings": dict(settings)}
+    if isinstance(circuit, Circuit):
+        source = Path(circuit.source) if circuit.source else None
+        record.update(circuit=circuit.name, source=circuit.source,
+                      circuit_text=source.read_text() if source and source.is_file() else None)
+        parameters: dict[str, object] = {f"fluid.{k}": v for k, v in circuit.fluid.values.items()}
+        units = {f"fluid.{k}": circuit.fluid.parameters[k].unit for k in circuit.fluid.values}
+        for name, comp in circuit.components.items():
+            for key, value in comp.values.items():
+                parameters[f"{name}.{key}"] = _parameter_value(value)
+                units[f"{name}.{key}"] = comp.parameters[key].unit
+        record.update(parameters=parameters, parameter_units=units)
+        if circuit.report.get("plot", {}).get("columns"):
+            record["plot_columns"] = list(circuit.report["plot"]["columns"])
+    else:
+        values = model.parameter_values(dict(numeric))
+        record["parameters"] = dict(zip(model.p_names, values.tolist()))
+    return record
+
+
+def _parameter_value(value: object) -> object:
+    if isinstance(value, Table):
+        return [[float(t), float(v)] for t, v in zip(value.times, value.values)]
+    if isinstance(value, Ref):
+        return f"@{value.target}"
+    return float(value)  # type: ignore[arg-type]
+
+
+def _write_csv(results: Results, path: str | Path) -> None:
+    names = list(results.columns)
+    data = np.column_stack([results.time, *(results.columns[n] for n in names)])
+    line = ",".join(["%.10g"] * data.shape[1]) + "\n"
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(["time", *names])
+        writer.writerow(["s", *(results.units.get(n, "") for n in names)])
+        for start in range(0, len(data), 4096):  # in blocks: a few MB of text at a time
+            handle.write("".join(line % tuple(row) for row in data[start:start + 4096]))
+
+
+def _read_csv(path: str | Path) -> Results:
+    with open(path, newline="") as handle:
+        reader = csv.reader(handle)
+        try:
+            names = next(reader)
+            second = next(reader)
+        except StopIteration:
+            raise InjnetError(f"results file '{path}': no data rows") from None
+    try:
+        [float(v) for v in second]
+        units, skip = ["s", *([""] * (len(names) - 1))], 1  # a file without a units row
+    except ValueError:
+        units, skip = second, 2
+    if not names or names[0] != "time" or len(units) != len(names):
+        raise InjnetError(f"results file '{path}': expected a header starting with 'time' "
+                          "and a units row of the same length")
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2)
+    except ValueError as err:
+        raise InjnetError(f"results file '{path}': {err}") from None
+    return Results(data[:, 0].copy(), {n: data[:, k].copy() for k, n in enumerate(names) if k},
+                   dict(zip(names[1:], units[1:])))
+
+
+def _write_parquet(results: Results, path: str | Path) -> None:
+    pa = _pyarrow()
+    names = ["time", *results.columns]
+    fields = [pa.field(n, pa.float64(), metadata={b"unit": (results.units.get(n, "") if n != "time"
+                                                              else "s").encode()})
+              for n in names]
+    record = {"metadata": results.metadata, "stats": results.stats, "final": results.final}
+    schema = pa.schema(fields, metadata={_KEY: json.dumps(record, default=_jsonable).encode()})
+    table = pa.Table.from_arrays([pa.array(results[n], pa.float64()) for n in names],
+                                 schema=schema)
+    pa.parquet.write_table(table, str(path), compression="zstd")
+
+
+def _read_parquet(path: str | Path) -> Results:
+    pa = _pyarrow()
+    try:
+        table = pa.parquet.read_table(str(path))
+    except (OSError, pa.ArrowException) as err:
+        raise InjnetError(f"results file '{path}': not a Parquet file ({err})") from None
+    names = table.column_names
+    if not names or names[0] != "time":
+        raise InjnetError(f"results file '{path}': the first column must be 'time'")
+    units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in table.schema}
+    record = json.loads((table.schema.metadata or {}).get(_KEY, b"{}"))
+    columns = {n: table.column(n).to_numpy() for n in names[1:]}
+    return Results(table.column("time").to_numpy(), columns, {n: units[n] for n in names[1:]},
+                   stats=record.get("stats", {}), final=record.get("final", {}),
+                   metadata=record.get("metadata", {}))
+
+
+def _jsonable(value: object) -> object:
+    """Numbers and arrays inside the record (numpy types, tables) as JSON values."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"cannot store {type(value).__name__} in a results file")
