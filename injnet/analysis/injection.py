@@ -16,7 +16,7 @@ Volumes are at the density of the fluid at 1 bar (the way injected quantities ar
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -26,10 +26,29 @@ from ..core.errors import CircuitError
 from ..solver.results import Results
 
 SOI_THRESHOLD = 0.01  # start/end of injection: the rate crosses 1 % of its peak
+MIN_INJECTION = 0.05e-9  # [m^3] below 0.05 mm^3 there is no injection to time
+
+
+@dataclass
+class Injection:
+    """One injection of an event (pilot, main, post), SI units."""
+
+    name: str
+    mass: float
+    volume: float
+    start: float
+    end: float
+
 
 @dataclass
 class InjectionSummary:
-    """Figures of one injection event, SI units (the printout converts)."""
+    """Figures of one injection event, SI units (the printout and ``as_row`` convert).
+
+    ``injections`` are the separate injections in time order (the rate falls below 1 % of its
+    peak between them): the largest is the main, those before it pilots, those after it post
+    injections. ``truncated``: the event had not ended at the end of the run (the injection
+    was still going, or the drive command still on), so its figures are cut off.
+    """
 
     mass: float
     volume: float
@@ -44,24 +63,52 @@ class InjectionSummary:
     p_cv_max: float | None
     peak_rate: float
     balance_error: float | None
+    injections: list[Injection] = field(default_factory=list)
+    truncated: bool = False
+    t_end: float = 0.0
+    rho_ref: float = 1.0
 
-    def as_row(self) -> dict[str, float]:
-        """Engineering units for tables: mg, mm^3, us, um, MPa, kg/s."""
+    def parts(self) -> dict[str, tuple[float, float | None, float | None]]:
+        """(volume, start, end) of the pilot, main and post parts: all injections before the
+        main together, the main, all after it together (volume 0 when there is none)."""
+        if not self.injections:
+            return {k: (0.0, None, None) for k in ("pilot", "main", "post")}
+        k = max(range(len(self.injections)), key=lambda i: self.injections[i].volume)
+        groups = {"pilot": self.injections[:k], "main": [self.injections[k]],
+                  "post": self.injections[k + 1:]}
+        return {name: (sum(i.volume for i in g), g[0].start if g else None,
+                       g[-1].end if g else None) for name, g in groups.items()}
+
+    @classmethod
+    def columns(cls) -> list[str]:
+        """The keys of ``as_row``, the same for every event."""
+        return list(cls(0.0, 0.0, *[None] * 3, 0.0, *[None] * 5, 0.0, None).as_row())
+
+    def as_row(self) -> dict[str, object]:
+        """Engineering units for tables: mg, mm^3, us, um, MPa, mm^3/ms. The same columns for
+        every event (pilot and post are empty when there is none)."""
         def scaled(value, factor):
             return None if value is None else value * factor
 
-        return {
+        row: dict[str, object] = {
             "injected_mg": self.mass * 1e6, "injected_mm3": self.volume * 1e9,
             "soi_us": scaled(self.start, 1e6), "eoi_us": scaled(self.end, 1e6),
+            "injections": len(self.injections)}
+        for part, (volume, start, end) in self.parts().items():
+            row[f"{part}_mm3"] = volume * 1e9 if start is not None else None
+            row[f"{part}_soi_us"] = scaled(start, 1e6)
+            row[f"{part}_eoi_us"] = scaled(end, 1e6)
+        row.update({
             "hydraulic_delay_us": scaled(self.delay, 1e6),
             "needle_lift_um": self.needle_lift * 1e6,
             "valve_lift_um": scaled(self.valve_lift, 1e6),
             "dynamic_leak_mm3": scaled(self.dynamic_leak, 1e9),
             "static_leak_mm3": scaled(self.static_leak, 1e9),
             "p_cv_min_MPa": scaled(self.p_cv_min, 1e-6), "p_cv_max_MPa": scaled(self.p_cv_max, 1e-6),
-            "peak_rate_kg_s": self.peak_rate,
+            "peak_rate_mm3_ms": self.peak_rate / self.rho_ref * 1e6,
             "mass_balance_error_pct": scaled(self.balance_error, 100),
-        }
+            "truncated": self.truncated})
+        return row
 
     def text(self) -> str:
         row = self.as_row()
@@ -71,19 +118,67 @@ class InjectionSummary:
             return f"  {label:34s} {'-' if value is None else f'{value:.{digits}g}'} {unit}"
 
         lines = [fmt("injected_mg", "injected mass per stroke", "mg"),
-                 fmt("injected_mm3", "injected volume per stroke", "mm^3 (at 1 bar)"),
-                 fmt("soi_us", "start of injection", "us"),
-                 fmt("eoi_us", "end of injection", "us"),
-                 fmt("hydraulic_delay_us", "hydraulic delay after the command", "us"),
-                 fmt("needle_lift_um", "maximum needle lift", "um"),
-                 fmt("valve_lift_um", "maximum control-valve lift", "um"),
-                 fmt("dynamic_leak_mm3", "dynamic leakage per stroke", "mm^3"),
-                 fmt("static_leak_mm3", "static leakage per stroke", "mm^3"),
-                 fmt("p_cv_min_MPa", "control-volume pressure, min", "MPa"),
-                 fmt("p_cv_max_MPa", "control-volume pressure, max", "MPa"),
-                 fmt("peak_rate_kg_s", "peak injection rate", "kg/s"),
-                 fmt("mass_balance_error_pct", "mass balance error (of injected)", "%", 2)]
+                 fmt("injected_mm3", "injected volume per stroke", "mm^3 (at 1 bar)")]
+        for injection in self.injections if len(self.injections) > 1 else []:
+            lines.append(f"  {injection.name:34s} {injection.volume * 1e9:.3g} mm^3, "
+                         f"{injection.start * 1e6:.4g} to {injection.end * 1e6:.4g} us")
+        lines += [fmt("soi_us", "start of injection", "us"),
+                  fmt("eoi_us", "end of injection", "us"),
+                  fmt("hydraulic_delay_us", "hydraulic delay after the command", "us"),
+                  fmt("needle_lift_um", "maximum needle lift", "um"),
+                  fmt("valve_lift_um", "maximum control-valve lift", "um"),
+                  fmt("dynamic_leak_mm3", "dynamic leakage per stroke", "mm^3"),
+                  fmt("static_leak_mm3", "static leakage per stroke", "mm^3"),
+                  fmt("p_cv_min_MPa", "control-volume pressure, min", "MPa"),
+                  fmt("p_cv_max_MPa", "control-volume pressure, max", "MPa"),
+                  fmt("peak_rate_mm3_ms", "peak injection rate", "mm^3/ms"),
+                  fmt("mass_balance_error_pct", "mass balance error (of injected)", "%", 2)]
+        if self.truncated:
+            lines.append(f"  TRUNCATED: the event had not ended at t_end = {self.t_end * 1e3:.4g} ms "
+                         "(figures cut off; run longer, --t-end)")
         return "\n".join(lines)
+
+
+def _command_end(circuit: Circuit, driver: str | None) -> float | None:
+    """When the drive command of the shipped driver types ends (None when unknown)."""
+    if not driver:
+        return None
+    comp = circuit.components[driver]
+    v = comp.values
+    if not all(isinstance(v.get(k, 0.0), float) for k in v):
+        return None
+    if comp.type_name == "peak_and_hold":
+        pilot = v["ET_pilot"] + v["dwell"] if "ET_pilot" in v else 0.0
+        return v["t_start"] + pilot + v["ET"]
+    if comp.type_name == "voltage_pulse":
+        return v["t_start"] + v["t_rise"] + v["t_hold"] + v["t_fall"]
+    return None
+
+
+def split_injections(time: np.ndarray, rate: np.ndarray, passed: np.ndarray, rho: float,
+                     threshold: float) -> list[Injection]:
+    """The separate injections of a rate trace: runs of samples above ``threshold``, each with
+    the mass passed between the rate minima of the gaps around it (so the parts add up to
+    the whole); runs of less than MIN_INJECTION are flicker and go to their neighbours."""
+    above = np.concatenate([[False], rate > threshold, [False]])
+    edges = np.flatnonzero(np.diff(above.astype(int)))
+    runs = [(a, b - 1) for a, b in zip(edges[::2], edges[1::2])]
+    runs = [(a, b) for a, b in runs if (passed[b] - passed[a]) / rho >= MIN_INJECTION]
+    cuts = [0] + [a_end + int(np.argmin(rate[a_end:b_start + 1]))
+                  for (_, a_end), (b_start, _) in zip(runs, runs[1:])] + [len(time) - 1]
+    injections = [Injection("", float(passed[hi] - passed[lo]), float(passed[hi] - passed[lo]) / rho,
+                            float(time[a]), float(time[b]))
+                  for (a, b), lo, hi in zip(runs, cuts, cuts[1:])]
+    if injections:
+        main = max(range(len(injections)), key=lambda i: injections[i].volume)
+        for k, injection in enumerate(injections):
+            if k == main:
+                injection.name = "main"
+            else:
+                kind, count, place = ("pilot", main, k + 1) if k < main else \
+                    ("post", len(injections) - main - 1, k - main)
+                injection.name = kind if count == 1 else f"{kind} {place}"
+    return injections
 
 
 def _reference_density(circuit: Circuit) -> float:
@@ -109,12 +204,18 @@ def summarize(circuit: Circuit, results: Results) -> InjectionSummary:
     rho = _reference_density(circuit)
     peak = float(np.max(rate))
     start = end = delay = None
-    if mass / rho > 0.05e-9:  # below 0.05 mm^3 there is no injection to time
-        above = np.where(rate > SOI_THRESHOLD * peak)[0]
+    injections: list[Injection] = []
+    if mass / rho > MIN_INJECTION:
+        threshold = SOI_THRESHOLD * peak
+        injections = split_injections(t, rate, results[f"{nozzle}.m"], rho, threshold)
+        above = np.where(rate > threshold)[0]
         start, end = float(t[above[0]]), float(t[above[-1]])
         driver = roles.get("driver")
         if driver and "t_start" in circuit.components[driver].values:
             delay = start - float(circuit.components[driver].values["t_start"])
+    command_end = _command_end(circuit, roles.get("driver"))
+    truncated = bool(rate[-1] > SOI_THRESHOLD * peak > 0
+                     or (command_end is not None and command_end >= t[-1]))
 
     def lift(role: str) -> float | None:
         name = roles.get(role)
@@ -146,7 +247,8 @@ def summarize(circuit: Circuit, results: Results) -> InjectionSummary:
         dynamic_leak=passed("control_flow"), static_leak=passed("leaks"),
         p_cv_min=None if p_cv is None else float(np.min(p_cv)),
         p_cv_max=None if p_cv is None else float(np.max(p_cv)),
-        peak_rate=peak, balance_error=balance)
+        peak_rate=peak, balance_error=balance, injections=injections, truncated=truncated,
+        t_end=float(t[-1]), rho_ref=rho)
 
 
 def injector_sheet(circuit: Circuit, results: Results, path: str) -> None:
