@@ -2,78 +2,224 @@
 
 The circuit is compiled once per worker process; every run passes its parameter values as
 numbers to that compiled model (late binding). A run that fails is reported in its row with
-the cause and does not stop the others.
+the cause and does not stop the others. Every run goes through ``_run_point``, on the local
+process pool and on a Dask cluster alike (``injnet.analysis.cluster``).
+
+A row holds the inputs, then what is measured: the injection figures when the circuit has an
+injector report (an injection still going at t_end is run again over a longer time, until it
+has ended), then the ``--metric`` values (``injnet.analysis.metrics``). With a file, rows are
+written as they finish and can be resumed (``injnet.analysis.study_file``).
 """
 
 from __future__ import annotations
 
 import itertools
 import re
-from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Iterator, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..api import load_circuit, parameter_declaration, simulate, split_overrides
 from ..core.circuit import Circuit
+from ..core.declarations import Ref, Table
+from ..core.display import shown
 from ..core.errors import CircuitError, InjnetError
 from ..core.units import to_si
-from .injection import summarize
+from ..solver.results import Results
+from .injection import InjectionSummary, summarize
+from .metrics import BoundMetric
+from .study_file import StudyFile, cell
 
 _RANGE = re.compile(r"^\s*([-+0-9.eE]+)\s*:\s*([-+0-9.eE]+)\s*:\s*([-+0-9.eE]+)\s*(.*?)\s*$")
+_NUMBER = re.compile(r"^[-+0-9.eE]+\s*")
+SCALE = "scale"  # the unit of an axis of scale factors (x0.8, x1, x1.2)
+EXTENSION, MAX_EXTENSIONS = 1.5, 4  # an injection still going: t_end x 1.5, up to 4 times
 
 
-def parse_values(circuit: Circuit, key: str, text: str) -> list[float]:
-    """Values of ``--param key=text``: "80,100,140MPa" (the unit applies to bare numbers) or
-    "200:1500:100us" (start:stop:step, stop included when on the grid). SI floats."""
+@dataclass(frozen=True)
+class Axis:
+    """One swept parameter: the values given to the runs (SI numbers, or scaled time tables),
+    the same values as the user wrote them and their unit (``SCALE`` for factors). ``linked``
+    axes of the same length change with it (a nozzle's hole diameter with the count)."""
+
+    key: str
+    values: tuple[float | Table, ...]
+    written: tuple[float, ...]
+    unit: str
+    linked: tuple[Axis, ...] = ()
+
+    def all(self) -> tuple[Axis, ...]:
+        return (self, *self.linked)
+
+    @property
+    def column(self) -> str:
+        """Its column in the table: the name and the user's unit, ``rail.p [MPa]``."""
+        return f"{self.key} [{self.unit}]" if self.unit else self.key
+
+    def row_value(self, k: int) -> float:
+        """What a row holds for value k: the SI number, or the factor of a scaled table."""
+        value = self.values[k]
+        return self.written[k] if isinstance(value, Table) or self.unit == SCALE else value  # type: ignore[return-value]
+
+    @classmethod
+    def of(cls, circuit: Circuit, key: str, values: Sequence[float]) -> Axis:
+        """An axis of SI numbers (Python callers), shown in engineering units."""
+        display = shown(parameter_declaration(circuit, key, "--param").unit)
+        return cls(key, tuple(float(v) for v in values),
+                   tuple(_written(v * display.factor) for v in values), display.unit)
+
+
+def _written(value: float) -> float:
+    return float(f"{value:.12g}")
+
+
+def _convert(circuit: Circuit, key: str, raw: str) -> float:
+    return float(split_overrides(circuit, {key: raw}, "--param")[key])  # type: ignore[arg-type]
+
+
+def parse_axis(circuit: Circuit, key: str, text: str) -> Axis:
+    """The axis of ``--param key=text``: "80,100,140MPa" (the unit applies to bare numbers),
+    "200:1500:100us" (start:stop:step, stop included when on the grid) or scale factors of
+    the file's value "x0.8,x1,x1.2" (the way to sweep a time table). Values are range-checked."""
+    declaration = parameter_declaration(circuit, key, "--param")
+    comp, _, param = key.partition(".")
+    given = circuit.fluid.values.get(param) if comp == "fluid" else \
+        circuit.components[comp].values.get(param)
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    if items and all(t[:1] in "xX" for t in items):
+        return _scaled(key, given, declaration, items)
+    if isinstance(given, Table):
+        raise CircuitError(f"--param {key}: {key} is a time table in the file; sweep it by "
+                           f"scale factors, e.g. {key}=x0.8,x1,x1.2 (a number would replace the "
+                           "whole table by a constant)")
     match = _RANGE.match(text)
     if match:
         start, stop, step, suffix = match.groups()
-        start_v, stop_v = (float(split_overrides(circuit, {key: f"{v} {suffix}".strip()},
-                                                 "--param")[key])  # type: ignore[arg-type]
-                           for v in (start, stop))
+        start_v, stop_v = (_convert(circuit, key, f"{v} {suffix}".strip()) for v in (start, stop))
         try:
-            step_v = to_si(f"{step} {suffix}".strip(), parameter_declaration(circuit, key).unit)
+            step_v = to_si(f"{step} {suffix}".strip(), declaration.unit)
         except InjnetError as err:
             raise CircuitError(f"--param {key}: {err.message}") from None
         if step_v <= 0 or stop_v < start_v:
             raise CircuitError(f"--param {key}={text}: empty range (start <= stop, step > 0)")
         count = int(np.floor((stop_v - start_v) / step_v + 1e-9)) + 1
-        return [float(f"{start_v + k * step_v:.12g}") for k in range(count)]
-    items = [t.strip() for t in text.split(",") if t.strip()]
-    if not items:
-        raise CircuitError(f"--param {key}: no values")
-    suffix = re.sub(r"^[-+0-9.eE]+\s*", "", items[-1])
-    values = []
-    for item in items:
-        has_unit = re.sub(r"^[-+0-9.eE]+\s*", "", item) != ""
-        raw = item if has_unit or not suffix else f"{item} {suffix}"
-        values.append(float(split_overrides(circuit, {key: raw}, "--param")[key]))  # type: ignore[arg-type]
-    return values
+        values = [float(f"{start_v + k * step_v:.12g}") for k in range(count)]
+    else:
+        if not items:
+            raise CircuitError(f"--param {key}: no values")
+        suffix = _NUMBER.sub("", items[-1])
+        values = [_convert(circuit, key, item if _NUMBER.sub("", item) or not suffix
+                           else f"{item} {suffix}") for item in items]
+    unit = suffix or ("" if declaration.unit in ("", "1") else declaration.unit)
+    factor = 1.0 / to_si(f"1 {unit}", declaration.unit) if unit else 1.0
+    return Axis(key, tuple(values), tuple(_written(v * factor) for v in values), unit)
 
 
-_WORKER: dict[str, object] = {}
-
-
-def _start_worker(path: str, fixed: dict[str, object], traces: tuple[str, ...]) -> None:
-    _WORKER["circuit"] = load_circuit(path)
-    _WORKER["fixed"] = fixed
-    _WORKER["traces"] = traces
-
-
-def _one_run(point: dict[str, float]) -> dict[str, object]:
-    circuit: Circuit = _WORKER["circuit"]  # type: ignore[assignment]
-    row: dict[str, object] = dict(point)
+def _scaled(key: str, given: object, declaration, items: list[str]) -> Axis:
+    """Scale factors of the file's value: a time table has its values scaled, a number is
+    multiplied; every scaled value is range-checked."""
     try:
-        results = simulate(circuit, overrides={**_WORKER["fixed"], **point})  # type: ignore[dict-item]
-        if "injector" in circuit.report:
-            row.update(summarize(circuit, results).as_row())
-        if _WORKER["traces"]:
+        factors = [float(t[1:]) for t in items]
+    except ValueError:
+        raise CircuitError(f"--param {key}: scale factors are written x0.8,x1,x1.2") from None
+    if isinstance(given, Ref) or given is None:
+        raise CircuitError(f"--param {key}: no value in the file to scale "
+                           f"({'it follows @' + given.target if isinstance(given, Ref) else 'not set'})")
+    values: list[float | Table] = []
+    for f in factors:
+        try:
+            if isinstance(given, Table):
+                scaled = Table(given.times, given.values * f)
+                for v in scaled.values:
+                    declaration.check_range(float(v))
+                values.append(scaled)
+            else:
+                declaration.check_range(float(given) * f)  # type: ignore[arg-type]
+                values.append(float(given) * f)  # type: ignore[arg-type]
+        except InjnetError as err:
+            raise CircuitError(f"--param {key}=x{f:g}: {err.message}") from None
+    return Axis(key, tuple(values), tuple(factors), SCALE)
+
+
+def parse_values(circuit: Circuit, key: str, text: str) -> list[float]:
+    """SI values of ``--param key=text`` (see ``parse_axis``)."""
+    return list(parse_axis(circuit, key, text).values)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Study:
+    """What each run of a study does: the circuit, overrides common to every run, what to
+    measure, result columns to keep whole (``traces``), for a nozzle study the nozzle and its
+    total hole area (peak exit velocity, discharge coefficient at peak rate), and the end time
+    (None: the file's; an injection still going then is run longer)."""
+
+    circuit: Circuit
+    fixed: Mapping[str, object] = field(default_factory=dict)
+    metrics: tuple[BoundMetric, ...] = ()
+    traces: tuple[str, ...] = ()
+    nozzle: tuple[str, float] | None = None
+    t_end: float | None = None
+
+    def columns(self) -> list[str]:
+        """The measured columns of every row, in order (the table's header after the inputs)."""
+        out = ["t_end_ms", *InjectionSummary.columns()] if "injector" in self.circuit.report else []
+        out += [m.column for m in self.metrics]
+        out += ["exit_velocity_m_s", "mu_at_peak"] if self.nozzle else []
+        return [*out, "error"]
+
+
+def _run_point(circuit: Circuit, overrides: Mapping[str, object], t_end: float | None) -> Results:
+    """One run of a study: the only place a study simulates."""
+    return simulate(circuit, t_end=t_end, overrides=overrides)
+
+
+def _run_to_the_end(study: Study, point: Mapping[str, object]
+                    ) -> tuple[Results, InjectionSummary | None, str]:
+    """Run a point; an injection still going at t_end is run again over 1.5 times the time,
+    up to MAX_EXTENSIONS times. Returns the results, the injection summary (injectors) and
+    why the event could not be completed ("" when it was)."""
+    circuit, overrides = study.circuit, {**study.fixed, **point}
+    results = _run_point(circuit, overrides, study.t_end)
+    if "injector" not in circuit.report:
+        return results, None, ""
+    first = float(results.time[-1])
+    for _ in range(MAX_EXTENSIONS):
+        summary = summarize(circuit, results)
+        if not summary.truncated:
+            return results, summary, ""
+        results = _run_point(circuit, overrides, float(results.time[-1]) * EXTENSION)
+    summary = summarize(circuit, results)
+    if not summary.truncated:
+        return results, summary, ""
+    return results, summary, (f"the injection had not ended at t_end = {results.time[-1] * 1e3:.4g} ms "
+                              f"(t_end extended {MAX_EXTENSIONS} times from {first * 1e3:.4g} ms): "
+                              "does the needle close? the figures are cut off")
+
+
+def measure(study: Study, point: Mapping[str, object]) -> dict[str, object]:
+    """The measured part of a point's row (a failure is the row's ``error``)."""
+    row: dict[str, object] = {}
+    try:
+        results, summary, note = _run_to_the_end(study, point)
+        if summary is not None:
+            row["t_end_ms"] = float(results.time[-1]) * 1e3
+            row.update(summary.as_row())
+        for metric in study.metrics:
+            row[metric.column] = metric.evaluate(results)
+        if study.nozzle:
+            nozzle, area = study.nozzle
+            peak = int(np.argmax(results[f"{nozzle}.q"]))
+            row["exit_velocity_m_s"] = float(results[f"{nozzle}.q"][peak]) / area
+            row["mu_at_peak"] = float(results[f"{nozzle}.mu"][peak])
+        if study.traces:
             row["_time"] = results.time
-            for name in _WORKER["traces"]:  # type: ignore[union-attr]
+            for name in study.traces:
                 row[f"_{name}"] = results[name]
-        row["error"] = ""
+        row["error"] = note
     except InjnetError as err:
         row["error"] = str(err)
     except Exception as err:  # noqa: BLE001  (one bad run must not stop the map)
@@ -81,46 +227,132 @@ def _one_run(point: dict[str, float]) -> dict[str, object]:
     return row
 
 
-def run_points(path: str | Path, points: list[dict[str, float]],
-               fixed: dict[str, object] | None = None, jobs: int | None = None,
-               progress: bool = True, traces: Sequence[str] = ()) -> list[dict[str, object]]:
-    """Run each point {"comp.param": SI value} (with ``fixed`` overrides on every run) in
-    parallel; rows in the order of the points. ``traces`` keeps those result columns."""
-    if not points:
+_WORKER: dict[str, Study] = {}
+
+
+def _start_worker(study: Study) -> None:
+    _WORKER["study"] = study
+
+
+def _measure_in_worker(point: Mapping[str, object]) -> dict[str, object]:
+    return measure(_WORKER["study"], point)
+
+
+def _local_rows(study: Study, points: Sequence[Mapping[str, object]], todo: Sequence[int],
+                jobs: int | None) -> Iterator[tuple[int, dict[str, object]]]:
+    """(point index, measured row) as the runs finish on a pool of local processes."""
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=_start_worker, initargs=(study,))
+    try:
+        futures = {pool.submit(_measure_in_worker, points[k]): k for k in todo}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+    except BrokenProcessPool:
+        raise InjnetError("a worker process died (out of memory, or a crash in the solver); "
+                          "the finished rows are kept") from None
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def study_circuit(circuit: Circuit | str | Path) -> Circuit:
+    """The circuit of a study: loaded, as a fresh copy that can be sent to worker processes
+    (nothing bound to CasADi symbols)."""
+    return (circuit if isinstance(circuit, Circuit) else load_circuit(circuit)).with_overrides({})
+
+
+def run_points(study: Study, axes: Sequence[Axis], progress: bool = True, jobs: int | None = None,
+               scheduler: str | None = None, out: str | Path | None = None,
+               resume: bool = False) -> list[dict[str, object]]:
+    """Run every combination of the axes' values; rows in grid order, the inputs first.
+
+    ``scheduler``: None for the local process pool (``jobs`` processes, default the cores),
+    "local" for a Dask LocalCluster, or the address of a Dask scheduler. ``out``: the CSV
+    written as rows finish; ``resume`` keeps the rows it already has and runs the others."""
+    combos = list(itertools.product(*(range(len(a.values)) for a in axes)))
+    if not combos:
         raise CircuitError("the study has no runs")
+    def each(combo: tuple[int, ...]) -> Iterator[tuple[Axis, int]]:
+        return ((a, k) for axis, k in zip(axes, combo) for a in axis.all())
+
+    points = [{a.key: a.values[k] for a, k in each(combo)} for combo in combos]
+    rows: list[dict[str, object]] = [{a.key: a.row_value(k) for a, k in each(combo)}
+                                     for combo in combos]
+    inputs = [[a.written[k] for a, k in each(combo)] for combo in combos]
+    measured = study.columns()
+    table = None
+    done: set[int] = set()
+    if out is not None:
+        keys = [tuple(cell(v) for v in values) for values in inputs]
+        table = StudyFile(out, [a.column for axis in axes for a in axis.all()] + measured, keys)
+        if resume:
+            done = table.resume()
+            for k, kept in table.rows().items():
+                rows[k].update({c: _parsed(kept[c]) for c in measured})
+        table.open()
+    todo = [k for k in range(len(points)) if k not in done]
     from tqdm import tqdm
 
-    with ProcessPoolExecutor(max_workers=jobs, initializer=_start_worker,
-                             initargs=(str(path), dict(fixed or {}), tuple(traces))) as pool:
-        return list(tqdm(pool.map(_one_run, points), total=len(points), disable=not progress,
-                         desc="runs", unit="run"))
+    if scheduler is None:
+        finished = _local_rows(study, points, todo, jobs)
+    else:
+        from .cluster import dask_rows
+
+        finished = dask_rows(study, points, todo, scheduler, jobs)
+    complete = False
+    try:
+        for k, row in tqdm(finished, total=len(todo), disable=not progress, desc="runs", unit="run"):
+            rows[k].update(row)
+            if table is not None:
+                table.append(k, inputs[k] + [row.get(c) for c in measured])
+        complete = True
+    finally:
+        if table is not None:
+            table.close(complete)
+    return rows
 
 
-def sweep(path: str | Path, grid: dict[str, Sequence[float]], jobs: int | None = None,
-          progress: bool = True, fixed: dict[str, object] | None = None
+def _parsed(text: str) -> object:
+    """A cell read back from a table: a number, True/False, None for empty, else the text."""
+    if text in ("True", "False"):
+        return text == "True"
+    if text == "":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def sweep(path: Circuit | str | Path, grid: Mapping[str, Sequence[float]] | Sequence[Axis],
+          jobs: int | None = None, progress: bool = True, fixed: Mapping[str, object] | None = None,
+          metrics: Sequence[BoundMetric] = (), scheduler: str | None = None,
+          out: str | Path | None = None, resume: bool = False, t_end: float | None = None
           ) -> list[dict[str, object]]:
-    """Run every combination of ``grid`` {"comp.param": [SI values]}; rows in grid order."""
-    points = [dict(zip(grid, combo)) for combo in itertools.product(*grid.values())]
-    return run_points(path, points, fixed, jobs, progress)
+    """Run every combination of ``grid`` ({"comp.param": [SI values]} or parsed axes);
+    rows in grid order, keyed by the parameter (SI value, or the factor of a scaled table)
+    and the measured columns. See ``run_points`` for ``scheduler``, ``out`` and ``resume``."""
+    circuit = study_circuit(path)
+    axes = list(grid) if not isinstance(grid, Mapping) else \
+        [Axis.of(circuit, k, v) for k, v in grid.items()]
+    study = Study(circuit, dict(fixed or {}), tuple(metrics), t_end=t_end)
+    return run_points(study, axes, progress, jobs, scheduler, out, resume)  # type: ignore[arg-type]
 
 
-def nozzle_study(path: str | Path, nozzle: str, counts: Sequence[int], total_area: float,
+def nozzle_study(path: Circuit | str | Path, nozzle: str, counts: Sequence[int], total_area: float,
                  jobs: int | None = None, progress: bool = True,
-                 fixed: Mapping[str, object] | None = None) -> list[dict[str, object]]:
+                 fixed: Mapping[str, object] | None = None, scheduler: str | None = None,
+                 out: str | Path | None = None, t_end: float | None = None
+                 ) -> list[dict[str, object]]:
     """Hole count against hole size at equal total flow area: for each count n the holes get
     d = sqrt(4 A / (pi n)). Rows carry the injection figures, the peak mean exit velocity in
     the holes (volume flow over n pi d^2/4), the holes' discharge coefficient at that instant
     and the injection-rate trace. ``fixed`` overrides hold for every run."""
-    points = [{f"{nozzle}.n": float(n), f"{nozzle}.d": float(np.sqrt(4 * total_area / (np.pi * n)))}
-              for n in counts]
-    rows = run_points(path, points, fixed, jobs, progress,
-                      traces=(f"{nozzle}.mdot", f"{nozzle}.q", f"{nozzle}.mu"))
-    for row in rows:
-        if not row.get("error"):
-            peak = int(np.argmax(row[f"_{nozzle}.q"]))
-            row["exit_velocity_m_s"] = float(row[f"_{nozzle}.q"][peak]) / total_area
-            row["mu_at_peak"] = float(row[f"_{nozzle}.mu"][peak])
-    return rows
+    circuit = study_circuit(path)
+    diameters = [float(np.sqrt(4 * total_area / (np.pi * n))) for n in counts]
+    axis = Axis(f"{nozzle}.n", tuple(float(n) for n in counts), tuple(float(n) for n in counts), "",
+                linked=(Axis.of(circuit, f"{nozzle}.d", diameters),))
+    study = Study(circuit, dict(fixed or {}), traces=(f"{nozzle}.mdot", f"{nozzle}.q", f"{nozzle}.mu"),
+                  nozzle=(nozzle, total_area), t_end=t_end)
+    return run_points(study, [axis], progress, jobs, scheduler, out)
 
 
 def write_rows(rows: list[dict[str, object]], path: str | Path) -> None:
@@ -134,7 +366,7 @@ def write_rows(rows: list[dict[str, object]], path: str | Path) -> None:
         writer = csv.DictWriter(handle, fieldnames=columns)
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in columns})
+            writer.writerow({k: cell(row.get(k)) for k in columns})
 
 
 def plot_traces(rows: list[dict[str, object]], trace: str, label_key: str, path: str | Path,
@@ -159,42 +391,64 @@ def plot_traces(rows: list[dict[str, object]], trace: str, label_key: str, path:
     plt.close(fig)
 
 
-# SI unit of a swept parameter -> (factor, unit) an injection engineer reads on a map
-_DISPLAY = {"s": (1e6, "us"), "Pa": (1e-6, "MPa"), "m": (1e6, "um"), "m^2": (1e6, "mm^2"),
-            "m^3": (1e9, "mm^3"), "K": (1.0, "K")}
-_QUANTITY_LABELS = {"injected_mm3": "injected volume [mm^3]", "injected_mg": "injected mass [mg]"}
+# the unit suffixes of the injection figures' names (injected_mm3, soi_us, ...)
+_SUFFIXES = {"mm3_ms": "mm³/ms", "mm3": "mm³", "mg": "mg", "us": "µs", "um": "µm", "MPa": "MPa",
+             "pct": "%", "ms": "ms", "m_s": "m/s"}
+_LABELS = {"injected": "injected volume", "injected_mg": "injected mass",
+           "pilot": "pilot injection", "main": "main injection", "post": "post injection"}
 
 
-def plot_map(rows: list[dict[str, object]], grid: dict[str, Sequence[float]], path: str | Path,
-             quantity: str = "injected_mm3", circuit: Circuit | None = None) -> None:
-    """The injection map: ``quantity`` against the last parameter, a curve per value of the
-    first one (e.g. injected volume against ET, one curve per rail pressure). With the
-    ``circuit``, parameters are shown in engineering units (us, MPa, um, ...)."""
+def quantity_label(column: str) -> str:
+    """An axis label for a table column: "injected volume [mm³]" for ``injected_mm3``; a
+    metric's column ("p_max [MPa]") is its own label."""
+    if column.endswith("]"):
+        return column
+    for suffix, unit in _SUFFIXES.items():
+        if column.endswith("_" + suffix):
+            name = column[: -len(suffix) - 1]
+            return f"{_LABELS.get(column, _LABELS.get(name, name.replace('_', ' ')))} [{unit}]"
+    return column
+
+
+def plot_map(rows: list[dict[str, object]], grid: Mapping[str, Sequence[float]] | Sequence[Axis],
+             path: str | Path, quantity: str | Sequence[str] = "injected_mm3",
+             circuit: Circuit | None = None) -> None:
+    """A map: each quantity (a panel each) against the last swept parameter, a curve per
+    combination of the others (e.g. injected volume against ET, a curve per rail pressure).
+    ``rows`` in grid order, as ``sweep`` returns them; parameters in the user's units (axes)
+    or, for a grid of SI values with the ``circuit``, in engineering units."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    def display(key: str) -> tuple[float, str]:
-        unit = parameter_declaration(circuit, key).unit if circuit is not None else "SI"
-        return _DISPLAY.get(unit, (1.0, unit))
-
-    keys = list(grid)
-    x_key, curve_key = keys[-1], keys[0]
-    (x_scale, x_unit), (c_scale, c_unit) = display(x_key), display(curve_key)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for value in grid[curve_key] if len(keys) > 1 else [None]:
-        chosen = [r for r in rows if (value is None or r[curve_key] == value)
-                  and not r.get("error") and r.get(quantity) is not None]
-        xs = [float(r[x_key]) for r in chosen]
-        ys = [float(r[quantity]) for r in chosen]
-        label = None if value is None else f"{curve_key} = {value * c_scale:g} {c_unit}"
-        ax.plot(np.array(xs) * x_scale, ys, "o-", label=label)
-    ax.set_xlabel(f"{x_key} [{x_unit}]")
-    ax.set_ylabel(_QUANTITY_LABELS.get(quantity, quantity))
-    ax.grid(True, alpha=0.3)
-    if len(keys) > 1:
-        ax.legend(fontsize=8)
+    if isinstance(grid, Mapping):
+        axes = [Axis.of(circuit, k, v) if circuit is not None else
+                Axis(k, tuple(v), tuple(v), "") for k, v in grid.items()]
+    else:
+        axes = list(grid)
+    quantities = [quantity] if isinstance(quantity, str) else list(quantity)
+    combos = itertools.product(*(range(len(a.values)) for a in axes))
+    x_axis = axes[-1]
+    groups: dict[tuple[int, ...], list[tuple[float, dict[str, object]]]] = {}
+    for combo, row in zip(combos, rows):
+        groups.setdefault(combo[:-1], []).append((x_axis.written[combo[-1]], row))
+    fig, panels = plt.subplots(len(quantities), 1, sharex=True, squeeze=False,
+                               figsize=(7, 3.2 * len(quantities) + 1.3))
+    for ax, name in zip(panels[:, 0], quantities):
+        for group, members in groups.items():
+            points = [(x, float(r[name])) for x, r in members  # type: ignore[arg-type]
+                      if not r.get("error") and r.get(name) is not None]
+            label = ", ".join(f"{a.key} = {a.written[k]:g} {a.unit}".rstrip()
+                              for a, k in zip(axes, group)) or None
+            ax.plot([p[0] for p in points], [p[1] for p in points], "o-", label=label)
+        ax.set_ylabel(quantity_label(name))
+        ax.grid(True, alpha=0.3)
+        if len(groups) > 1:
+            ax.legend(fontsize=8)
+    panels[-1, 0].set_xlabel(x_axis.column)
+    if circuit is not None:
+        fig.suptitle(circuit.name)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

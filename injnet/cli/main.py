@@ -1,17 +1,22 @@
-"""The command line: ``injnet simulate | check | list-components | describe``.
+"""The command line: ``injnet simulate | plot | sweep | nozzle-study | check | models |
+list-components | describe``.
 
 Every failure prints one line, ``error: <cause>``, and exits with code 1 (2 for usage errors);
-never a traceback.
+never a traceback. Output to a reader that stops early (``| head``) ends quietly: the command
+finishes its work (files are written) and exits 0.
 """
 
 from __future__ import annotations
 
 import argparse
+import io
+import os
 import sys
 from collections.abc import Sequence
 
 import numpy as np
 
+from .. import __version__
 from ..core.errors import InjnetError
 
 
@@ -35,14 +40,35 @@ def _fixed_overrides(circuit, items: Sequence[str] | None) -> dict[str, str]:
     return fixed
 
 
-def _cmd_simulate(args: argparse.Namespace) -> int:
-    from ..api import load_circuit, simulate
+def _load(name_or_path: str):
+    """The circuit of a command: a file, or a shipped model by name."""
+    from ..api import load_circuit
+    from ..io.shipped import circuit_file
+
+    return load_circuit(circuit_file(name_or_path))
+
+
+def _option_time(flag: str, value: str | None) -> float | None:
     from ..core.units import to_si
 
-    circuit = load_circuit(args.file)
-    t_end = to_si(args.t_end, "s") if args.t_end else None
-    dt = to_si(args.dt, "s") if args.dt else None
-    results = simulate(circuit, t_end=t_end, dt=dt, rtol=args.rtol,
+    try:
+        return to_si(value, "s") if value else None
+    except InjnetError as err:
+        raise InjnetError(f"{flag} {value}: {err.message}") from None
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from ..api import simulate
+    from ..io.results_file import results_format
+
+    circuit = _load(args.file)
+    if args.out:
+        results_format(args.out)  # a wrong extension fails before the run, not after
+    if args.columns and not args.plot:
+        raise InjnetError("--columns chooses what --plot draws: give --plot FIGURE.png too")
+    results = simulate(circuit, t_end=_option_time("--t-end", args.t_end),
+                       dt=_option_time("--dt", args.dt), rtol=args.rtol,
+                       max_step=_option_time("--max-step", args.max_step),
                        overrides=_parse_sets(args.set or []))
     stats = results.stats
     print(f"{circuit.name}: simulated {results.time[-1] * 1e3:.4g} ms in "
@@ -54,51 +80,127 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
         print(summarize(circuit, results).text())
     if args.out:
-        results.to_csv(args.out)
+        results.save(args.out)
         print(f"wrote {args.out}")
     if args.plot:
-        if injector:
+        if injector and not args.columns and "plot" not in circuit.report:
             from ..analysis.injection import injector_sheet
 
             injector_sheet(circuit, results, args.plot)
         else:
-            results.plot(args.plot)
+            from ..io.plotting import plot_columns
+
+            plot_columns(results, args.columns, args.plot)
         print(f"wrote {args.plot}")
     return 0
 
 
-def _cmd_sweep(args: argparse.Namespace) -> int:
-    from ..analysis.sweep import parse_values, plot_map, sweep, write_rows
-    from ..api import load_circuit
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from pathlib import Path
 
-    circuit = load_circuit(args.file)
-    grid = {}
+    from ..io.plotting import plot_columns
+    from ..io.results_file import load_results
+
+    results = load_results(args.results)
+    figure = args.out or str(Path(args.results).with_suffix(".png"))
+    plot_columns(results, args.columns, figure,
+                 title=str(results.metadata.get("circuit") or Path(args.results).stem))
+    print(f"wrote {figure}")
+    return 0
+
+
+def _cmd_models(args: argparse.Namespace) -> int:
+    from ..io.shipped import model_description, shipped_models
+
+    models = shipped_models()
+    for name, path in models.items():
+        print(f"{name:18s} {model_description(path)}")
+    folder = next(iter(models.values())).parent if models else "?"
+    print(f"\nrun one by name anywhere (injnet simulate {next(iter(models), 'NAME')}); the files "
+          f"are in {folder}")
+    return 0
+
+
+def _metrics(circuit, texts: Sequence[str] | None, fixed: dict[str, str]):
+    """The --metric list checked against the circuit's result columns (a compile, before any
+    run starts)."""
+    from ..analysis.metrics import parse_metric
+    from ..api import compile_circuit, split_overrides
+
+    metrics = [parse_metric(t) for t in texts or []]
+    names = [m.name for m in metrics]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise InjnetError(f"--metric {twice[0]} is given twice")
+    if not metrics:
+        return []
+    model = compile_circuit(circuit.with_overrides(split_overrides(circuit, fixed)))
+    units = dict(zip(model.y_names, model.y_units))
+    return [m.bind(units) for m in metrics]
+
+
+def _plotted(args, circuit, metrics, header: list[str]) -> list[str]:
+    """The table columns drawn by sweep --plot: --plot-metric NAMEs (a metric by its name or
+    an injection figure), by default the injected volume or the first metric."""
+    names = args.plot_metric or (["injected_mm3"] if "injector" in circuit.report
+                                 else [metrics[0].metric.name])
+    by_name = {m.metric.name: m.column for m in metrics}
+    out = []
+    for name in names:
+        column = by_name.get(name, name)
+        if column not in header or column == "error":
+            from ..core.errors import suggest
+
+            raise InjnetError(f"--plot-metric {name}: not a column of this sweep"
+                              f"{suggest(name, [*by_name, *header])}")
+        out.append(column)
+    return out
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from ..analysis.sweep import Study, parse_axis, plot_map, run_points, study_circuit
+    from ..io.shipped import circuit_file
+
+    path = circuit_file(args.file)
+    circuit = study_circuit(path)
+    axes = []
     for item in args.param or []:
         key, sep, text = item.partition("=")
         if not sep or not text:
             raise InjnetError(f"--param '{item}': write component.parameter=VALUES, e.g. "
                               "rail.p=80,100,140MPa or driver.ET=200:1500:100us")
-        grid[key.strip()] = parse_values(circuit, key.strip(), text)
-    if not grid:
+        axes.append(parse_axis(circuit, key.strip(), text))
+    if not axes:
         raise InjnetError("give at least one --param")
     fixed = _fixed_overrides(circuit, args.set)
-    rows = sweep(args.file, grid, jobs=args.jobs, progress=not args.quiet, fixed=fixed)
+    metrics = _metrics(circuit, args.metric, fixed)
+    if not metrics and "injector" not in circuit.report:
+        raise InjnetError(f"{path}: nothing to measure: give --metric NAME=FUNCTION(COLUMN), e.g. "
+                          "--metric p_max=max(COLUMN) (the injection figures need a "
+                          "'report: injector' section)")
+    study = Study(circuit, fixed, tuple(metrics), t_end=_option_time("--t-end", args.t_end))
+    header = [a.column for a in axes] + study.columns()
+    plotted = _plotted(args, circuit, metrics, header) if args.plot else []
     out = args.out or f"{circuit.name}_sweep.csv"
-    write_rows(rows, out)
+    rows = run_points(study, axes, progress=not args.quiet, jobs=args.jobs,
+                      scheduler=args.scheduler, out=out, resume=args.resume)
     failed = [r for r in rows if r.get("error")]
     print(f"{len(rows)} runs, {len(failed)} failed; wrote {out}")
-    if args.plot and "injector" in circuit.report:
-        plot_map(rows, grid, args.plot, circuit=circuit)
+    for row in failed[:3]:
+        print(f"  failed: {', '.join(f'{a.key}={row[a.key]:g}' for a in axes)}: {row['error']}")
+    if args.plot:
+        plot_map(rows, axes, args.plot, plotted, circuit=circuit)
         print(f"wrote {args.plot}")
     return 0
 
 
 def _cmd_nozzle(args: argparse.Namespace) -> int:
-    from ..analysis.sweep import nozzle_study, plot_traces, write_rows
-    from ..api import load_circuit
+    from ..analysis.sweep import nozzle_study, plot_traces
     from ..core.units import to_si
+    from ..io.shipped import circuit_file
 
-    circuit = load_circuit(args.file)
+    path = circuit_file(args.file)
+    circuit = _load(str(path))
     nozzle = circuit.report.get("injector", {}).get("nozzle")
     if not nozzle:
         raise InjnetError(f"{args.file}: the nozzle study needs a 'report: injector' with a nozzle")
@@ -112,10 +214,10 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
     area = to_si(args.total_area, "m^2") if args.total_area else \
         float(holes.values["n"]) * np.pi / 4 * float(holes.values["d"]) ** 2
     fixed = _fixed_overrides(circuit, args.set)
-    rows = nozzle_study(args.file, nozzle, counts, area, jobs=args.jobs, progress=not args.quiet,
-                        fixed=fixed)
     out = args.out or f"{circuit.name}_nozzle.csv"
-    write_rows(rows, out)
+    rows = nozzle_study(path, nozzle, counts, area, jobs=args.jobs, progress=not args.quiet,
+                        fixed=fixed, scheduler=args.scheduler, out=out,
+                        t_end=_option_time("--t-end", args.t_end))
     for row in rows:
         print(f"  {int(row[f'{nozzle}.n']):3d} holes of {row[f'{nozzle}.d'] * 1e6:6.1f} um: "
               + (row["error"] or f"{row['injected_mm3']:.1f} mm^3, peak exit velocity "
@@ -129,9 +231,9 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    from ..api import compile_circuit, load_circuit
+    from ..api import compile_circuit
 
-    circuit = load_circuit(args.file)
+    circuit = _load(args.file)
     model = compile_circuit(circuit)
     print(f"{circuit.name}: {len(circuit.components)} components, {len(model.nodes)} nodes")
     print(f"  differential variables: {len(model.x_names)}  ({', '.join(model.x_names)})")
@@ -207,40 +309,80 @@ def _add_run_options(parser: argparse.ArgumentParser, csv_suffix: str, figure: s
     """Options of the commands that run many points in parallel (sweep, nozzle-study)."""
     parser.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
                         help=f"a fixed override for every run, e.g. --set {set_example}")
+    parser.add_argument("--t-end", help="end time of every run, e.g. '5 ms' (default: the "
+                                        "file's; an injection still going is run longer)")
     parser.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
-    parser.add_argument("--out", help=f"CSV file (default: <circuit>_{csv_suffix}.csv)")
+    parser.add_argument("--out", help=f"CSV file, written as runs finish (default: "
+                                      f"<circuit>_{csv_suffix}.csv)")
     parser.add_argument("--plot", help=f"draw {figure} to this image")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT|local",
+                        help="run on a Dask cluster: a scheduler's address, or 'local' for a "
+                             "LocalCluster (needs pip install 'injnet[cluster]')")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+_FILE_HELP = "circuit YAML file, or a shipped model's name (injnet models)"
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from ..analysis.metrics import FUNCTIONS
+
     parser = argparse.ArgumentParser(
         prog="injnet", description="Acausal modelling of fuel-injection systems.")
+    parser.add_argument("--version", action="version", version=f"injnet {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     sim = sub.add_parser("simulate", help="simulate a circuit file",
                          description="Simulate a YAML circuit and write results.")
-    sim.add_argument("file", help="circuit YAML file")
+    sim.add_argument("file", help=_FILE_HELP)
     sim.add_argument("--t-end", help="end time, e.g. '5 ms' (default: the file's)")
     sim.add_argument("--dt", help="output interval, e.g. '10 us' (default: the file's)")
     sim.add_argument("--rtol", type=float, help="relative tolerance (default: file or 1e-6)")
-    sim.add_argument("--out", help="write the trajectories to this CSV file")
+    sim.add_argument("--max-step", help="largest integration step, e.g. '1 us' (default: the "
+                                        "file's, else none)")
+    sim.add_argument("--out", help="write the results: .csv (names, units row, values) or "
+                                   ".parquet (with units and the run's metadata)")
     sim.add_argument("--plot", help="draw the results to this image file (png, pdf, svg)")
+    sim.add_argument("--columns", nargs="+", metavar="COLUMN",
+                     help="the result columns --plot draws, e.g. 'line.p[50]' valve.mdot "
+                          "(default: the file's report: plot: columns, or the injector sheet)")
     sim.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
                      help="override a parameter, e.g. --set rail.p=100MPa (repeatable)")
     sim.set_defaults(run=_cmd_simulate)
+    plt = sub.add_parser("plot", help="plot columns of a results file",
+                         description="Draw chosen columns of a results file (.csv or .parquet) "
+                                     "against time: one panel per unit, engineering units.")
+    plt.add_argument("results", help="results file written by simulate --out")
+    plt.add_argument("--columns", nargs="+", metavar="COLUMN",
+                     help="columns to draw, e.g. 'line.p[50]' valve.mdot (default: the "
+                          "circuit's plot columns, else pressures, positions, flows, ...)")
+    plt.add_argument("--out", help="image file (default: the results file's name, .png)")
+    plt.set_defaults(run=_cmd_plot)
     swp = sub.add_parser("sweep", help="run a grid of parameter values in parallel",
                          description="Run a circuit over a grid of parameter values; one CSV "
                                      "row per run (injection figures for injectors).")
-    swp.add_argument("file", help="circuit YAML file")
+    swp.add_argument("file", help=_FILE_HELP)
     swp.add_argument("--param", action="append", metavar="COMP.PARAM=VALUES",
                      help="values: 80,100,140MPa or start:stop:step with a unit, e.g. "
-                          "driver.ET=200:1500:100us (repeatable; the grid is their product)")
-    _add_run_options(swp, "sweep", "the injection map", "driver.ET_pilot=0.3ms")
+                          "driver.ET=200:1500:100us, or scale factors of the file's value "
+                          "(a time table too): pull.F=x0.8,x1,x1.2 (repeatable; the grid is "
+                          "their product)")
+    swp.add_argument("--metric", action="append", metavar="NAME=FUNCTION(COLUMN)",
+                     help="a number per run, e.g. p_max=max(line.p[50]), "
+                          "t_open=first_above(needle.x, 10 um) in us (repeatable); functions: "
+                          + ", ".join(FUNCTIONS) + ". Injectors get the injection figures too")
+    swp.add_argument("--plot-metric", action="append", metavar="NAME",
+                     help="what --plot draws against the swept parameters, a panel each: a "
+                          "metric's NAME or an injection figure such as main_mm3 (default: "
+                          "injected_mm3, or the first metric)")
+    swp.add_argument("--resume", action="store_true",
+                     help="keep the rows --out already has and run only the missing points")
+    _add_run_options(swp, "sweep", "the map", "driver.ET_pilot=0.3ms")
     swp.set_defaults(run=_cmd_sweep)
     noz = sub.add_parser("nozzle-study", help="hole count against size at equal flow area",
                          description="Run an injector with n holes of d = sqrt(4 A/(pi n)) for "
                                      "each count: injection rate shape and exit velocity.")
-    noz.add_argument("file", help="injector YAML file (with a report: injector section)")
+    noz.add_argument("file", help="injector YAML file (with a report: injector section) or a "
+                                  "shipped injector's name")
     noz.add_argument("--holes", required=True, help="hole counts, e.g. 5,7,9")
     noz.add_argument("--total-area", help="total hole area, e.g. '0.108 mm^2' (default: the "
                                           "file's nozzle)")
@@ -248,8 +390,12 @@ def build_parser() -> argparse.ArgumentParser:
     noz.set_defaults(run=_cmd_nozzle)
     chk = sub.add_parser("check", help="compile a circuit and report its equations",
                          description="Compile a circuit and report its DAE and any problem.")
-    chk.add_argument("file", help="circuit YAML file")
+    chk.add_argument("file", help=_FILE_HELP)
     chk.set_defaults(run=_cmd_check)
+    mod = sub.add_parser("models", help="list the shipped models",
+                         description="List the models shipped with injnet, one line each; "
+                                     "every command takes their names.")
+    mod.set_defaults(run=_cmd_models)
     lst = sub.add_parser("list-components", help="list component types and fluids",
                          description="List every component type and fluid model.")
     lst.set_defaults(run=_cmd_list)
@@ -260,16 +406,60 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Reader(io.TextIOBase):
+    """stdout for a reader that may stop early (``injnet ... | head``): once the pipe is
+    closed, the rest of the output is dropped and the command goes on with its work."""
+
+    def __init__(self, stream) -> None:
+        self._stream = stream
+        self.gone = False
+
+    def write(self, text: str) -> int:
+        if not self.gone:
+            try:
+                self._stream.write(text)
+            except BrokenPipeError:
+                self._leave()
+        return len(text)
+
+    def flush(self) -> None:
+        if not self.gone:
+            try:
+                self._stream.flush()
+            except BrokenPipeError:
+                self._leave()
+
+    def _leave(self) -> None:
+        self.gone = True
+        try:  # what is still buffered goes nowhere, also at the interpreter's exit
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, self._stream.fileno())
+        except (OSError, ValueError, io.UnsupportedOperation):
+            pass
+
+    def isatty(self) -> bool:
+        return self._stream.isatty()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    stdout = sys.stdout
+    sys.stdout = reader = _Reader(stdout)
     try:
-        return args.run(args)
+        args = build_parser().parse_args(argv)
+        code = args.run(args)
+        reader.flush()
+        return code
     except InjnetError as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except SystemExit as done:  # argparse: --help, --version, usage errors
+        reader.flush()
+        raise done
+    finally:
+        sys.stdout = stdout
 
 
 if __name__ == "__main__":
