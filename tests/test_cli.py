@@ -4,10 +4,13 @@ import csv
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
+import injnet
 from injnet.cli.main import main
 from injnet.core.component import component_types
+from injnet.io.plotting import plot_columns
 from tests.conftest import MODELS
 
 
@@ -21,7 +24,8 @@ def test_simulate_writes_csv_and_plot(tmp_path, capsys):
     header = rows[0]
     assert header[0] == "time" and {"cv.p", "z.mdot", "z.q", "z.dp", "a.mdot"} <= set(header)
     assert float(rows[-1][0]) == pytest.approx(1e-3)
-    assert float(rows[1][header.index("cv.p")]) == pytest.approx(140e6)  # p0 of the file
+    assert rows[1][header.index("cv.p")] == "Pa" and rows[1][0] == "s"  # the units row
+    assert float(rows[2][header.index("cv.p")]) == pytest.approx(140e6)  # p0 of the file
     assert fig.stat().st_size > 10_000 and fig.read_bytes()[:4] == b"\x89PNG"
     assert "simulated" in capsys.readouterr().out
 
@@ -53,8 +57,65 @@ def test_describe_unknown_type_suggests(capsys):
     assert "did you mean: chamber" in capsys.readouterr().err
 
 
+def test_version(capsys):
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0 and capsys.readouterr().out.strip() == f"injnet {injnet.__version__}"
+
+
+def test_models_lists_every_shipped_model_with_a_line(capsys):
+    assert main(["models"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    for path in MODELS.glob("*.yaml"):
+        line = next(x for x in lines if x.split()[:1] == [path.stem])
+        assert len(line.split()) > 4  # its description
+
+
+def test_a_shipped_model_runs_by_name_anywhere(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["simulate", "water_hammer", "--t-end", "3 ms", "--out", "r.parquet",
+                 "--plot", "r.png", "--columns", "line.p[50]", "valve.mdot"]) == 0
+    assert (tmp_path / "r.png").stat().st_size > 10_000
+    assert injnet.load_results(tmp_path / "r.parquet").metadata["circuit"] == "water_hammer"
+    assert main(["simulate", "water_hamer"]) == 1
+    assert "did you mean: water_hammer" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", [["simulate", "control_volume", "--t-end", "1 ms", "--out",
+                                      "r.csv"], ["list-components"]])
+def test_a_reader_that_stops_early_ends_quietly(command, tmp_path):
+    """As `injnet ... | head -1`: the pipe is closed before the command writes; it still
+    does its work (the file is written) and exits 0 without a traceback."""
+    proc = subprocess.Popen([sys.executable, "-m", "injnet.cli.main", *command], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()
+    with proc.stderr:
+        err = proc.stderr.read().decode()
+    assert proc.wait() == 0 and err == ""
+    if "--out" in command:
+        assert (tmp_path / "r.csv").read_text().count("\n") == 2 + 501
+
+
+def test_plot_draws_chosen_columns_in_engineering_units_one_panel_per_unit(tmp_path):
+    results = injnet.simulate(MODELS / "water_hammer.yaml", t_end="3 ms")
+    fig = plot_columns(results, ["line.p[50]", "reservoir.p", "valve.mdot"])
+    pressure, flow = fig.axes
+    assert pressure.get_ylabel() == "pressure [MPa]" and flow.get_ylabel() == "mass flow [g/s]"
+    assert [line.get_label() for line in pressure.lines] == ["line.p[50]", "reservoir.p"]
+    assert np.allclose(pressure.lines[0].get_ydata(), results["line.p[50]"] * 1e-6)
+    assert np.allclose(flow.lines[0].get_xdata(), results.time * 1e3)  # ms
+    assert fig._suptitle.get_text() == "water_hammer"
+    # without a choice: the model's declared columns, the valve-end pressure first
+    assert plot_columns(results).axes[0].lines[0].get_label() == "line.p[50]"
+    results.save(tmp_path / "r.csv")
+    assert main(["plot", str(tmp_path / "r.csv"), "--columns", "line.p[50]"]) == 0
+    assert (tmp_path / "r.png").stat().st_size > 10_000
+    assert main(["plot", str(tmp_path / "r.csv"), "--columns", "line.p[51]"]) == 1
+
+
 @pytest.mark.parametrize("command", [[], ["simulate"], ["check"], ["list-components"],
-                                     ["describe"], ["sweep"], ["nozzle-study"]])
+                                     ["describe"], ["sweep"], ["nozzle-study"], ["plot"],
+                                     ["models"]])
 def test_every_command_has_help(command):
     proc = subprocess.run([sys.executable, "-m", "injnet.cli.main", *command, "--help"],
                           capture_output=True, text=True)

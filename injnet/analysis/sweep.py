@@ -15,21 +15,24 @@ from __future__ import annotations
 
 import itertools
 import re
+from collections import OrderedDict
 from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from ..api import load_circuit, parameter_declaration, simulate, split_overrides
+from ..api import _values as late_bound_values
+from ..api import compile_circuit, load_circuit, parameter_declaration, simulate, split_overrides
 from ..core.circuit import Circuit
 from ..core.declarations import Ref, Table
 from ..core.display import shown
 from ..core.errors import CircuitError, InjnetError
 from ..core.units import to_si
 from ..solver.results import Results
+from ..solver.simulate import Simulator
 from .injection import InjectionSummary, summarize
 from .metrics import BoundMetric
 from .study_file import StudyFile, cell
@@ -155,7 +158,9 @@ class Study:
     """What each run of a study does: the circuit, overrides common to every run, what to
     measure, result columns to keep whole (``traces``), for a nozzle study the nozzle and its
     total hole area (peak exit velocity, discharge coefficient at peak rate), and the end time
-    (None: the file's; an injection still going then is run longer)."""
+    (None: the file's; an injection still going then is run longer). The model of each
+    structure is compiled with the ``anchor``'s numbers (the first point), whichever point
+    a worker runs first, so that a row depends on its inputs only."""
 
     circuit: Circuit
     fixed: Mapping[str, object] = field(default_factory=dict)
@@ -163,6 +168,8 @@ class Study:
     traces: tuple[str, ...] = ()
     nozzle: tuple[str, float] | None = None
     t_end: float | None = None
+    #: the overrides of the study's first point: the numbers its model is compiled with
+    anchor: Mapping[str, object] = field(default_factory=dict)
 
     def columns(self) -> list[str]:
         """The measured columns of every row, in order (the table's header after the inputs)."""
@@ -172,9 +179,41 @@ class Study:
         return [*out, "error"]
 
 
-def _run_point(circuit: Circuit, overrides: Mapping[str, object], t_end: float | None) -> Results:
-    """One run of a study: the only place a study simulates."""
-    return simulate(circuit, t_end=t_end, overrides=overrides)
+_COMPILED: OrderedDict[tuple, Simulator] = OrderedDict()  # per process: a worker's models
+_COMPILED_KEPT = 8
+
+
+def _description(circuit: Circuit) -> tuple:
+    """Everything a compiled model is made of: structure and every value."""
+    def frozen(value: object) -> object:
+        if isinstance(value, Table):
+            return tuple(value.times), tuple(value.values)
+        return value.target if isinstance(value, Ref) else value
+
+    return (circuit.name, circuit.fluid.model_name, tuple(sorted(circuit.fluid.values.items())),
+            tuple((name, comp.type_name, tuple(sorted((k, frozen(v)) for k, v in comp.values.items())))
+                  for name, comp in circuit.components.items()), tuple(circuit.connections))
+
+
+def _run_point(circuit: Circuit, overrides: Mapping[str, object], t_end: float | None,
+               anchor: Mapping[str, object] | None = None) -> Results:
+    """One run of a study: the only place a study simulates.
+
+    A compiled model takes its scaling from the numbers it was compiled with, so the model is
+    compiled from the ``anchor`` (the same for every point of a study; only what changes the
+    structure, a time table or a structural parameter, comes from this point) and kept for
+    the other points; the numbers of this point are bound late. Each row then depends on its
+    inputs only: the same on any pool, in any order, resumed or not."""
+    run = circuit.with_overrides(split_overrides(circuit, overrides))  # every check holds
+    shaping = {k: v for k, v in overrides.items()
+               if isinstance(v, Table) or parameter_declaration(circuit, k).structural}
+    model = circuit.with_overrides(split_overrides(circuit, {**(anchor or overrides), **shaping}))
+    key = _description(model)
+    if key not in _COMPILED:
+        _COMPILED[key] = Simulator(compile_circuit(model))
+        if len(_COMPILED) > _COMPILED_KEPT:
+            _COMPILED.popitem(last=False)
+    return simulate(_COMPILED[key], t_end=t_end, overrides=late_bound_values(run))
 
 
 def _run_to_the_end(study: Study, point: Mapping[str, object]
@@ -183,7 +222,8 @@ def _run_to_the_end(study: Study, point: Mapping[str, object]
     up to MAX_EXTENSIONS times. Returns the results, the injection summary (injectors) and
     why the event could not be completed ("" when it was)."""
     circuit, overrides = study.circuit, {**study.fixed, **point}
-    results = _run_point(circuit, overrides, study.t_end)
+    anchor = {**study.fixed, **study.anchor}
+    results = _run_point(circuit, overrides, study.t_end, anchor)
     if "injector" not in circuit.report:
         return results, None, ""
     first = float(results.time[-1])
@@ -191,7 +231,7 @@ def _run_to_the_end(study: Study, point: Mapping[str, object]
         summary = summarize(circuit, results)
         if not summary.truncated:
             return results, summary, ""
-        results = _run_point(circuit, overrides, float(results.time[-1]) * EXTENSION)
+        results = _run_point(circuit, overrides, float(results.time[-1]) * EXTENSION, anchor)
     summary = summarize(circuit, results)
     if not summary.truncated:
         return results, summary, ""
@@ -274,6 +314,7 @@ def run_points(study: Study, axes: Sequence[Axis], progress: bool = True, jobs: 
         return ((a, k) for axis, k in zip(axes, combo) for a in axis.all())
 
     points = [{a.key: a.values[k] for a, k in each(combo)} for combo in combos]
+    study = replace(study, anchor=points[0])
     rows: list[dict[str, object]] = [{a.key: a.row_value(k) for a, k in each(combo)}
                                      for combo in combos]
     inputs = [[a.written[k] for a, k in each(combo)] for combo in combos]

@@ -59,11 +59,11 @@ def _option_time(flag: str, value: str | None) -> float | None:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..api import simulate
-    from ..io.results_file import results_format
+    from ..io.results_file import check_writable
 
     circuit = _load(args.file)
     if args.out:
-        results_format(args.out)  # a wrong extension fails before the run, not after
+        check_writable(args.out)
     if args.columns and not args.plot:
         raise InjnetError("--columns chooses what --plot draws: give --plot FIGURE.png too")
     results = simulate(circuit, t_end=_option_time("--t-end", args.t_end),

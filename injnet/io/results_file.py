@@ -37,6 +37,12 @@ def results_format(path: str | Path) -> str:
     return suffix
 
 
+def check_writable(path: str | Path) -> None:
+    """Fail before a run, not after it: a known extension, and pyarrow for Parquet."""
+    if results_format(path) == ".parquet":
+        _pyarrow()
+
+
 def _pyarrow():
     try:
         import pyarrow
