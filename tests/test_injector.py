@@ -121,15 +121,40 @@ def test_leaving_body_deformation_out_underestimates_the_volume_as_in_the_paper(
 
 
 def test_pilot_main_dwell_changes_the_main_and_the_pilot_is_small(injector):
-    def total(**overrides):
-        return event(injector, t_end=5e-3, **overrides)[1].mass
+    def summary(**overrides):
+        return event(injector, t_end=5e-3, **overrides)[1]
 
-    pilot_alone = total(**{"driver.ET": "0.3 ms"})
-    main_alone = total(**{"driver.ET": "0.8 ms"})
-    pilots = [total(**{"driver.ET_pilot": "0.3 ms", "driver.dwell": d, "driver.ET": "0.8 ms"})
-              - pilot_alone for d in ("0.4 ms", "0.8 ms")]
-    assert pilot_alone < 0.1 * main_alone
-    assert abs(pilots[0] - pilots[1]) > 0.01 * main_alone  # the main feels the dwell
+    pilot_alone = summary(**{"driver.ET": "0.3 ms"})
+    main_alone = summary(**{"driver.ET": "0.8 ms"}).mass
+    both = [summary(**{"driver.ET_pilot": "0.3 ms", "driver.dwell": d, "driver.ET": "0.8 ms"})
+            for d in ("0.4 ms", "0.8 ms")]
+    assert pilot_alone.mass < 0.1 * main_alone
+    assert abs(both[0].mass - both[1].mass) > 0.01 * main_alone  # the main feels the dwell
+    # the summary splits the event: the pilot is the pilot injected alone (the main comes
+    # after it has ended), then the main; the parts add up to the whole
+    for s in both:
+        pilot, main = s.injections
+        assert (pilot.name, main.name) == ("pilot", "main") and not s.truncated
+        assert pilot.volume == pytest.approx(pilot_alone.volume, rel=0.01)
+        # (its start within a sample or two: 1 % of the main's peak rate, not of its own)
+        assert pilot.end < main.start and pilot.start == pytest.approx(pilot_alone.start, abs=5e-6)
+        assert pilot.volume + main.volume == pytest.approx(s.volume, rel=1e-12)
+        row = s.as_row()
+        assert row["pilot_mm3"] == pytest.approx(pilot.volume * 1e9) and row["post_mm3"] is None
+        assert row["main_soi_us"] == pytest.approx(main.start * 1e6)
+
+
+def test_an_injection_cut_off_at_t_end_is_flagged_and_a_sweep_runs_it_to_its_end(injector):
+    """ET 1 ms from 0.2 ms: at 2 ms the needle is open and the summary says the figures are
+    cut off; a sweep runs the point again over 1.5 times the time until the injection ends."""
+    short = event(injector, t_end=2e-3)[1]
+    assert short.truncated and short.end == pytest.approx(2e-3)
+    assert "TRUNCATED" in short.text()
+    row = sweep(MODEL, {"driver.ET": [1e-3]}, jobs=1, progress=False, t_end=2e-3)[0]
+    assert row["error"] == "" and row["truncated"] is False
+    extensions = np.log(row["t_end_ms"] / 2) / np.log(1.5)
+    assert extensions >= 1 and extensions == pytest.approx(round(extensions))
+    assert row["eoi_us"] < row["t_end_ms"] * 1e3 and row["injected_mm3"] > short.volume * 1e9
 
 
 @pytest.mark.parametrize("param, fragment", [
