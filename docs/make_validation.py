@@ -109,13 +109,18 @@ def maps() -> list[str]:
                  None, "mm^3"),
              row("main volume, ET 1000 us, 140 MPa", "issue: tens of mm^3",
                  volume[(140e6, 1000e-6)], None, "mm^3")]
-    dwell = {"driver.dwell": [round(0.2e-3 + 0.1e-3 * k, 6) for k in range(9)]}
+    # every event to its end: the sweep runs a point longer while its main is still injecting
+    dwell = {"driver.dwell": [round(0.2e-3 + 0.1e-3 * k, 6) for k in range(11)]}
     fixed = {"driver.ET_pilot": "0.3 ms", "driver.ET": "0.8 ms"}
     rows = sweep(SOLENOID, dwell, progress=False, fixed=fixed)
-    plot_map(rows, dwell, FIGURES / "dwell.png", circuit=circuit)
-    totals = [r["injected_mm3"] for r in rows]
-    lines.append(row("pilot + main volume, spread over dwell 0.2–1.0 ms", "pressure waves",
-                     max(totals) - min(totals), None, "mm^3", "pilot 0.3 ms + main 0.8 ms"))
+    assert not any(r["error"] for r in rows), [r["error"] for r in rows if r["error"]]
+    plot_map(rows, dwell, FIGURES / "dwell.png", quantity="main_mm3", circuit=circuit)
+    mains = [r["main_mm3"] for r in rows]
+    extended = sum(r["t_end_ms"] > 3.5 for r in rows)
+    lines.append(row("main volume, spread over dwell 0.2–1.2 ms", "pressure waves",
+                     max(mains) - min(mains), None, "mm^3",
+                     f"pilot 0.3 ms + main 0.8 ms; {extended} of {len(rows)} runs extended "
+                     "past 3.5 ms until the main had ended"))
     return lines
 
 
@@ -184,7 +189,7 @@ def main() -> None:
             "![nozzle study: injection rate per hole count](figures/nozzle_study.png)", "",
             "![solenoid injector](figures/solenoid_injector.png)", "",
             "![injection map](figures/injection_map.png)", "",
-            "![pilot and main against dwell](figures/dwell.png)", "",
+            "![main injection against the dwell after a 0.3 ms pilot](figures/dwell.png)", "",
             "![piezo injector](figures/piezo_injector.png)", "",
             "![water hammer](figures/water_hammer.png)", ""]
     (DOCS / "validation.md").write_text("\n".join(text))

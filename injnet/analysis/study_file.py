@@ -58,10 +58,16 @@ class StudyFile:
             raise InjnetError(f"--resume: {self.path} is not a table of this study (its columns "
                               "differ); give another --out or run without --resume")
         width = len(self.header)
+        strangers = 0
         for line, row in zip(text.splitlines(keepends=True)[1:], rows[1:]):
             index = self._index.get(tuple(row[:self._inputs]))
-            if index is not None and len(row) == width:
+            if index is None or len(row) != width:
+                strangers += 1
+            else:
                 self._lines[index] = line
+        if strangers:
+            raise InjnetError(f"--resume: {strangers} row(s) of {self.path} are not points of this "
+                              "study (were its values changed?); give another --out")
         return set(self._lines)
 
     def open(self) -> None:

@@ -159,7 +159,7 @@ class Study:
     measure, result columns to keep whole (``traces``), for a nozzle study the nozzle and its
     total hole area (peak exit velocity, discharge coefficient at peak rate), and the end time
     (None: the file's; an injection still going then is run longer). The model of each
-    structure is compiled with the ``anchor``'s numbers (the first point), whichever point
+    structure is compiled with the circuit's numbers (and the ``anchor``'s), whichever point
     a worker runs first, so that a row depends on its inputs only."""
 
     circuit: Circuit
@@ -168,7 +168,8 @@ class Study:
     traces: tuple[str, ...] = ()
     nozzle: tuple[str, float] | None = None
     t_end: float | None = None
-    #: the overrides of the study's first point: the numbers its model is compiled with
+    #: the numbers of parameters the circuit leaves out, from the study's first point: with
+    #: the circuit's own numbers, what each structure's model is compiled with
     anchor: Mapping[str, object] = field(default_factory=dict)
 
     def columns(self) -> list[str]:
@@ -200,14 +201,14 @@ def _run_point(circuit: Circuit, overrides: Mapping[str, object], t_end: float |
     """One run of a study: the only place a study simulates.
 
     A compiled model takes its scaling from the numbers it was compiled with, so the model is
-    compiled from the ``anchor`` (the same for every point of a study; only what changes the
-    structure, a time table or a structural parameter, comes from this point) and kept for
-    the other points; the numbers of this point are bound late. Each row then depends on its
-    inputs only: the same on any pool, in any order, resumed or not."""
+    compiled from the circuit with the ``anchor`` (the same for every point of a study; only
+    what changes the structure, a time table or a structural parameter, comes from this
+    point) and kept for the other points; the numbers of this point are bound late. Each row
+    then depends on its inputs only: the same on any pool, in any order, resumed or not."""
     run = circuit.with_overrides(split_overrides(circuit, overrides))  # every check holds
-    shaping = {k: v for k, v in overrides.items()
-               if isinstance(v, Table) or parameter_declaration(circuit, k).structural}
-    model = circuit.with_overrides(split_overrides(circuit, {**(anchor or overrides), **shaping}))
+    shaping = {k: v for k, v in overrides.items() if isinstance(v, Table) or isinstance(
+        _value(circuit, k), (Table, Ref)) or parameter_declaration(circuit, k).structural}
+    model = circuit.with_overrides(split_overrides(circuit, {**(anchor or {}), **shaping}))
     key = _description(model)
     if key not in _COMPILED:
         _COMPILED[key] = Simulator(compile_circuit(model))
@@ -293,6 +294,13 @@ def _local_rows(study: Study, points: Sequence[Mapping[str, object]], todo: Sequ
         pool.shutdown(wait=True, cancel_futures=True)
 
 
+def _value(circuit: Circuit, key: str) -> object:
+    """The circuit's value of "comp.param" (given, or by default); None when left out."""
+    comp, _, param = key.partition(".")
+    values = circuit.fluid.values if comp == "fluid" else circuit.components[comp].values
+    return values.get(param)
+
+
 def study_circuit(circuit: Circuit | str | Path) -> Circuit:
     """The circuit of a study: loaded, as a fresh copy that can be sent to worker processes
     (nothing bound to CasADi symbols)."""
@@ -310,11 +318,13 @@ def run_points(study: Study, axes: Sequence[Axis], progress: bool = True, jobs: 
     combos = list(itertools.product(*(range(len(a.values)) for a in axes)))
     if not combos:
         raise CircuitError("the study has no runs")
+
     def each(combo: tuple[int, ...]) -> Iterator[tuple[Axis, int]]:
         return ((a, k) for axis, k in zip(axes, combo) for a in axis.all())
 
     points = [{a.key: a.values[k] for a, k in each(combo)} for combo in combos]
-    study = replace(study, anchor=points[0])
+    study = replace(study, anchor={k: v for k, v in points[0].items()
+                                   if _value(study.circuit, k) is None})
     rows: list[dict[str, object]] = [{a.key: a.row_value(k) for a, k in each(combo)}
                                      for combo in combos]
     inputs = [[a.written[k] for a, k in each(combo)] for combo in combos]
