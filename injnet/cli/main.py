@@ -175,8 +175,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     fixed = _fixed_overrides(circuit, args.set)
     metrics = _metrics(circuit, args.metric, fixed)
     if not metrics and "injector" not in circuit.report:
+        example = (circuit.report.get("plot", {}).get("columns") or ["COLUMN"])[0]
         raise InjnetError(f"{path}: nothing to measure: give --metric NAME=FUNCTION(COLUMN), e.g. "
-                          "--metric p_max=max(COLUMN) (the injection figures need a "
+                          f"--metric 'peak=max({example})' (the injection figures need a "
                           "'report: injector' section)")
     study = Study(circuit, fixed, tuple(metrics), t_end=_option_time("--t-end", args.t_end))
     header = [a.column for a in axes] + study.columns()

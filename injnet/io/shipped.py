@@ -29,13 +29,16 @@ def model_description(path: Path) -> str:
 
 def circuit_file(name_or_path: str | Path) -> Path:
     """The circuit file a command was given: an existing path, else a shipped model's name
-    (with or without ``.yaml``); a clear error naming the nearest models otherwise."""
+    (with or without ``.yaml``). A bare name that is neither gets a clear error naming the
+    nearest models; a path is left to the loader (which says it cannot read it)."""
     path = Path(name_or_path)
-    if path.exists():
+    if path.exists() or path.parent != Path("."):
         return path
     models = shipped_models()
     stem = path.name[:-5] if path.name.endswith(".yaml") else path.name
-    if path.parent == Path(".") and stem in models:
+    if stem in models:
         return models[stem]
+    if path.suffix:
+        return path
     raise CircuitError(f"no circuit file '{name_or_path}' and no shipped model of that name"
                        f"{suggest(stem, models)} (`injnet models` lists them)")
