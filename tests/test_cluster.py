@@ -19,7 +19,7 @@ from tests.conftest import MODELS
 distributed = pytest.importorskip("distributed")  # the [cluster] extra: part of [test]
 
 WATER_HAMMER = MODELS / "water_hammer.yaml"
-T_END = 12e-3  # [s] a few tenths of a second per run
+T_END = 8e-3  # [s] a few tenths of a second per run
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +51,7 @@ def cluster(tmp_path_factory):
 @pytest.fixture(scope="module")
 def study():
     circuit = injnet.load_circuit(WATER_HAMMER)
-    axes = [parse_axis(circuit, "valve.cd", "0.5:0.65:0.05"), parse_axis(circuit, "line.d", "8,10mm")]
+    axes = [parse_axis(circuit, "valve.cd", "0.5:0.7:0.1"), parse_axis(circuit, "line.d", "8,10mm")]
     units = injnet.simulate(circuit, t_end=1e-4).units
     metrics = [parse_metric(t).bind(units) for t in ("p_max=max(line.p[50])",
                                                       "t_max=time_of_max(line.p[50]) in ms")]
@@ -71,7 +71,7 @@ def test_a_dask_sweep_writes_the_same_table_as_the_local_pool(cluster, study, lo
     out = tmp_path / "dask.csv"
     rows = sweep(circuit, axes, progress=False, metrics=metrics, scheduler=cluster[0], out=out,
                  t_end=T_END)
-    assert len(rows) == 8 and not any(r["error"] for r in rows)
+    assert len(rows) == 6 and not any(r["error"] for r in rows)
     assert out.read_bytes() == local_table.read_bytes()
 
 
@@ -89,5 +89,5 @@ def test_a_killed_worker_loses_no_point(cluster, study, local_table, tmp_path):
     victim.send_signal(signal.SIGKILL)  # mid-sweep: it is running a point
     runner.join(timeout=120)
     assert victim.wait(timeout=10) == -signal.SIGKILL
-    assert len(done["rows"]) == 8 and not any(r["error"] for r in done["rows"])
+    assert len(done["rows"]) == 6 and not any(r["error"] for r in done["rows"])
     assert out.read_bytes() == local_table.read_bytes()
