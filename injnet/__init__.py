@@ -13,11 +13,13 @@ from .compiler.dae import Model, compile_circuit
 from .core.circuit import Circuit
 from .core.errors import CircuitError, InjnetError, SolverError, StructureError
 from .solver.compiled import CompiledCircuit
+from .io.results_file import load_results
 from .solver.results import Results
 from .solver.simulate import Simulator
 
 __all__ = [
     "Circuit", "CircuitError", "CompiledCircuit", "InjnetError", "Model", "Results", "Simulator",
-    "SolverError", "StructureError", "compile", "compile_circuit", "load_circuit", "simulate",
+    "SolverError", "StructureError", "compile", "compile_circuit", "load_circuit", "load_results",
+    "simulate",
 ]
 __version__ = "0.1.0"

@@ -82,5 +82,6 @@ def simulate(circuit: Circuit | CompiledCircuit | Simulator | str | Path, t_end:
     if isinstance(circuit, Circuit):
         if overrides:
             circuit = circuit.with_overrides(overrides)
-        return _compiled_for(circuit).run(circuit, t_end, dt, rtol, max_step)
+        return _compiled_for(circuit).run(circuit, t_end, dt, rtol, max_step,
+                                          overrides=overrides)
     return circuit.simulate(t_end, dt, rtol, max_step, parameters=overrides)

@@ -22,6 +22,7 @@
 #   drive: pilot 0.25 ms, dwell 0.5 ms, main 0.7 ms (17 A peak for 0.25 ms, 11 A hold)
 #   cylinders: 4 MPa back pressure (as on a rate meter); return to a 1 bar tank
 circuit: common_rail_4cyl
+description: four-cylinder common-rail system, cam-driven pump, rail with PCV, four solenoid injectors firing 1-3-4-2
 fluid: {model: iso4113, temperature: 40 degC}
 parameters:
   engine_speed: {default: 2000 rpm, description: engine speed, min: 0}

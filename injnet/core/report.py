@@ -1,9 +1,13 @@
-"""Roles of components in a report: which part of a circuit is the nozzle, the needle, ...
+"""What a circuit's results mean: roles of components in a report, and what to plot.
 
-Declared in YAML as ``report: injector: {nozzle: holes, needle: needle, ...}`` (one injector)
-or ``report: system: {rail: sensor, pump: outlet_valve, supply: feed, return: tank}`` (a
-system whose injectors are subcircuits with their own reports); the analysis layer reads them
-(``injnet.analysis.injection``, ``injnet.analysis.system``). Checked when the file is loaded.
+Declared in YAML under ``report:``, checked when the file is loaded:
+
+- ``injector: {nozzle: holes, needle: needle, ...}``: which part of the circuit is the nozzle,
+  the needle, ... (the analysis layer reads them, ``injnet.analysis.injection``);
+- ``system: {rail: sensor, pump: outlet_valve, supply: feed, return: tank}``: a system whose
+  injectors are subcircuits with their own reports (``injnet.analysis.system``);
+- ``plot: {columns: ["line.p[50]", valve.mdot]}``: the result columns drawn by default
+  (``injnet simulate --plot``, ``injnet plot``) when none are chosen.
 """
 
 from __future__ import annotations
@@ -17,18 +21,32 @@ REQUIRED = ("nozzle", "needle")
 #: system roles: the rail pressure (a chamber or sensor), the pump's delivery (flow paths),
 #: what enters and leaves the circuit (sources and tanks: their m is the mass delivered)
 SYSTEM_ROLES = {"rail": "p", "pump": "m", "supply": "m", "return": "m"}
-KINDS = {"injector": (ROLES, REQUIRED), "system": (SYSTEM_ROLES, ("rail",))}
+KINDS = {"injector": (ROLES, REQUIRED), "system": (SYSTEM_ROLES, ("rail",)), "plot": None}
 
 
 def check_roles(circuit: Circuit, path: str = "") -> None:
-    """Raise CircuitError unless every role of the report of instance ``path`` ("" the
-    circuit itself) names an existing component that has the result the role reads."""
+    """Raise CircuitError unless the report of instance ``path`` ("" the circuit itself) has
+    known kinds, every role names an existing component that has the result the role reads,
+    and the plot columns are a list of names."""
     report = circuit.reports.get(path, {})
-    unknown = [k for k in report if k not in KINDS]
-    if unknown:
-        raise CircuitError(f"unknown report kind(s) {', '.join(map(str, unknown))}: the kinds are "
-                           f"{', '.join(KINDS)}")
+    for kind, spec in report.items():
+        if kind not in KINDS:
+            raise CircuitError(f"unknown report kind '{kind}'{suggest(str(kind), KINDS)}: the "
+                               f"kinds are {', '.join(KINDS)}")
+        if not isinstance(spec, dict):
+            raise CircuitError(f"{kind} is a mapping, e.g. "
+                               + ("{columns: [cv.p, z.mdot]}" if kind == "plot"
+                                  else "{nozzle: holes, needle: needle}"))
+    plot = report.get("plot")
+    if plot is not None:
+        columns = plot.get("columns")
+        if set(plot) != {"columns"} or not isinstance(columns, list) or not columns \
+                or not all(isinstance(c, str) for c in columns):
+            raise CircuitError("plot is {columns: [names of result columns]}, e.g. "
+                               "{columns: ['line.p[50]', valve.mdot]}")
     for kind, roles in report.items():
+        if KINDS[kind] is None:
+            continue
         known, required = KINDS[kind]
         for role, names in roles.items():
             if role not in known:

@@ -98,10 +98,24 @@ def to_si(value: object, unit: str) -> float:
     if quantity.dimensionality != target.dimensionality:
         raise CircuitError(f"'{value}' has dimension {quantity.dimensionality}, expected "
                            f"{unit or '1'} ({target.dimensionality})")
-    result = float(quantity.to(target).magnitude)
+    result = _exact(quantity, target, number)
     if not math.isfinite(result):
         raise CircuitError(f"'{value}' is out of the range of floating-point numbers")
     return result
+
+
+def _exact(quantity: pint.Quantity, target: pint.Unit, number: float) -> float:
+    """The SI magnitude, correctly rounded where the unit is a decimal multiple or fraction of
+    the SI one: "20 us" is 20 / 1e6 = 2e-05 exactly, where 20 * 1e-6 is not."""
+    converted = float(quantity.to(target).magnitude)
+    factor = float(_UREG.Quantity(1.0, quantity.units).to(target).magnitude)
+    if not factor or not math.isclose(converted, number * factor, rel_tol=1e-12, abs_tol=0.0):
+        return converted  # an offset unit (degC) or a wide number: pint's own conversion
+    for scale, divide in ((1.0 / factor, True), (factor, False)):
+        whole = round(scale)
+        if 1.0 <= whole < 1e300 and abs(scale - whole) <= 1e-9 * whole:
+            return number / whole if divide else number * whole
+    return converted
 
 
 def si_unit_of(value: object) -> str:

@@ -39,6 +39,7 @@ from ..core.errors import CircuitError, InjnetError, suggest
 from ..core.fluid import make_fluid
 from ..core.report import check_roles
 from ..core.units import same_dimension, si_unit_of, to_si
+from .shipped import circuit_file
 from .yaml_reader import Seq, line_of, load_yaml, read_text
 
 _TOP = {"circuit": "name of the circuit", "description": "free text",
@@ -54,19 +55,14 @@ MAX_DEPTH = 16
 _LONG_FORM = {"default", "unit", "description", "min", "max"}
 
 
-def shipped_models() -> Path:
-    """The folder of the models that ship with injnet (installed as ``injnet.models``)."""
-    return Path(str(resources.files("injnet.models")))
-
-
 def find_circuit_file(name: str | Path, relative_to: Path | None = None) -> Path:
-    """A circuit file: as given (relative to ``relative_to`` when that is set), else a
-    shipped model by name ("solenoid_injector", "parts/nozzle.yaml")."""
+    """A subcircuit's file: as given relative to ``relative_to`` (the including file's
+    folder), else a shipped model or part by name ("parts/nozzle.yaml", "nozzle")."""
     path = Path(name)
     base = relative_to if relative_to is not None else Path.cwd()
     candidates = [path if path.is_absolute() else base / path]
     if not path.is_absolute():
-        shipped = shipped_models()
+        shipped = Path(str(resources.files("injnet.models")))
         for stem in (path, path.with_suffix(".yaml") if path.suffix != ".yaml" else path):
             candidates += [shipped / stem, shipped / "parts" / stem]
     for candidate in candidates:
@@ -77,9 +73,8 @@ def find_circuit_file(name: str | Path, relative_to: Path | None = None) -> Path
 
 def load_circuit(path: str | Path) -> Circuit:
     """Read a circuit file (or a shipped model by name). Errors name the file and line."""
-    found = find_circuit_file(path)
-    return parse_circuit(read_text(found), str(path) if Path(path).exists() else str(found),
-                         directory=found.parent, file=found)
+    found = circuit_file(path)
+    return parse_circuit(read_text(found), str(found), directory=found.parent, file=found)
 
 
 def parse_circuit(text: str, source: str = "<string>", directory: Path | None = None,

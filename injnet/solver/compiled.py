@@ -19,6 +19,7 @@ from ..compiler.dae import Model, compile_circuit
 from ..core.circuit import Circuit
 from ..core.errors import CircuitError
 from ..core.units import to_si
+from .record import run_record
 from .results import Results
 from .simulate import Simulator
 
@@ -70,11 +71,13 @@ class CompiledCircuit:
 
         Times and ``parameters`` take numbers in SI or unit strings ("3 ms", "120 MPa").
         """
-        return self.run(self.bind(parameters), t_end, dt, rtol, max_step, initialize)
+        return self.run(self.bind(parameters), t_end, dt, rtol, max_step, initialize, parameters)
 
     def run(self, circuit: Circuit, t_end: object = None, dt: object = None, rtol: object = None,
-            max_step: object = None, initialize: str | None = None) -> Results:
-        """Integrate ``circuit``, which must have this object's structure (``bind`` makes one)."""
+            max_step: object = None, initialize: str | None = None,
+            overrides: Mapping[str, object] | None = None) -> Results:
+        """Integrate ``circuit``, which must have this object's structure (``bind`` makes one);
+        ``overrides`` as given go into the results' record of the run."""
         settings = circuit.settings
 
         def setting(name: str, given: object, default: float | None) -> float | None:
@@ -85,7 +88,9 @@ class CompiledCircuit:
         if end is None:
             raise CircuitError("no end time: pass t_end (CLI --t-end) or write "
                                "simulation: {t_end: ...}")
-        return self.simulator.run(
-            end, dt=setting("dt", dt, None), rtol=setting("rtol", rtol, 1e-6),
-            parameters=circuit.late_bound_values(), max_step=setting("max_step", max_step, 0.0),
-            initialize=str(initialize or settings.get("initialize", "given")))
+        used = {"dt": setting("dt", dt, None), "rtol": setting("rtol", rtol, 1e-6),
+                "max_step": setting("max_step", max_step, 0.0),
+                "initialize": str(initialize or settings.get("initialize", "given"))}
+        results = self.simulator.run(end, parameters=circuit.late_bound_values(), **used)  # type: ignore[arg-type]
+        results.metadata = run_record(circuit, overrides or {}, {"t_end": end, **used})
+        return results
