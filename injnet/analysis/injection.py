@@ -23,6 +23,7 @@ import numpy as np
 
 from ..core.circuit import Circuit
 from ..core.errors import CircuitError
+from ..io.destination import save_figure
 from ..solver.results import Results
 
 SOI_THRESHOLD = 0.01  # start/end of injection: the rate crosses 1 % of its peak
@@ -314,5 +315,5 @@ def injector_sheet(circuit: Circuit, results: Results, path: str) -> None:
     np.atleast_1d(axes)[-1].set_xlabel("time [ms]")
     fig.suptitle(circuit.name)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)

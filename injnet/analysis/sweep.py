@@ -30,6 +30,7 @@ from ..core.declarations import Table
 from ..core.display import shown
 from ..core.errors import CircuitError, InjnetError
 from ..core.units import to_si
+from ..io.destination import save_figure
 from ..solver.compiled import CompiledCircuit
 from ..solver.results import Results
 from .injection import InjectionSummary, summarize
@@ -278,6 +279,10 @@ def _local_rows(study: Study, points: Sequence[Mapping[str, object]], todo: Sequ
     except BrokenProcessPool:
         raise InjnetError("a worker process died (out of memory, or a crash in the solver); "
                           "the finished rows are kept") from None
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: the workers end with the study
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.terminate()
+        raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
@@ -427,7 +432,7 @@ def plot_traces(rows: list[dict[str, object]], trace: str, label_key: str, path:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
 
 
@@ -490,5 +495,5 @@ def plot_map(rows: list[dict[str, object]], grid: Mapping[str, Sequence[float]] 
     if circuit is not None:
         fig.suptitle(circuit.name)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)

@@ -64,6 +64,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     circuit = _load(args.file)
     if args.out:
         check_writable(args.out)
+    _check_figure(args.plot)
     if args.columns and not args.plot:
         raise InjnetError("--columns chooses what --plot draws: give --plot FIGURE.png too")
     results = simulate(circuit, t_end=_option_time("--t-end", args.t_end),
@@ -108,8 +109,9 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from ..io.plotting import plot_columns
     from ..io.results_file import load_results
 
-    results = load_results(args.results)
     figure = args.out or str(Path(args.results).with_suffix(".png"))
+    _check_figure(figure)
+    results = load_results(args.results)
     plot_columns(results, args.columns, figure,
                  title=str(results.metadata.get("circuit") or Path(args.results).stem))
     print(f"wrote {figure}")
@@ -190,7 +192,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     study = Study(circuit, fixed, tuple(metrics), t_end=_option_time("--t-end", args.t_end))
     header = [a.column for a in axes] + study.columns()
     plotted = _plotted(args, circuit, metrics, header) if args.plot else []
-    out = args.out or f"{circuit.name}_sweep.csv"
+    out = _study_file(args.out, circuit.name, "_sweep.csv")
+    _check_figure(args.plot)
     rows = run_points(study, axes, progress=not args.quiet, jobs=args.jobs,
                       scheduler=args.scheduler, out=out, resume=args.resume)
     failed = [r for r in rows if r.get("error")]
@@ -200,7 +203,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.plot:
         plot_map(rows, axes, args.plot, plotted, circuit=circuit)
         print(f"wrote {args.plot}")
-    return 0
+    return _failures(rows, out)
 
 
 def _cmd_nozzle(args: argparse.Namespace) -> int:
@@ -224,7 +227,8 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
     area = to_si(args.total_area, "m^2") if args.total_area else \
         float(holes.values["n"]) * np.pi / 4 * float(holes.values["d"]) ** 2
     fixed = _fixed_overrides(circuit, args.set)
-    out = args.out or f"{circuit.name}_nozzle.csv"
+    out = _study_file(args.out, circuit.name, "_nozzle.csv")
+    _check_figure(args.plot)
     rows = nozzle_study(path, nozzle, counts, area, jobs=args.jobs, progress=not args.quiet,
                         fixed=fixed, scheduler=args.scheduler, out=out,
                         t_end=_option_time("--t-end", args.t_end))
@@ -237,7 +241,34 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
         plot_traces(rows, f"{nozzle}.q", f"{nozzle}.n", args.plot, scale=1e6,
                     ylabel="injection rate [mm^3/ms]")
         print(f"wrote {args.plot}")
-    return 0
+    return _failures(rows, out)
+
+
+def _check_figure(path: str | None) -> None:
+    """A figure's destination, checked before any run."""
+    from ..io.destination import FIGURES, check_destination
+
+    if path:
+        check_destination(path, FIGURES, "figure")
+
+
+def _study_file(given: str | None, circuit_name: str, suffix: str) -> str:
+    """The table of a study: the given file, or one named after the circuit in the current
+    folder; checked before any run."""
+    from ..io.destination import check_destination, default_name
+
+    out = given or default_name(circuit_name, suffix)
+    check_destination(out, (".csv",), "study table")
+    return out
+
+
+def _failures(rows: list[dict], out: str) -> int:
+    """The exit code of a study: 1 when runs failed (said on stderr, with how many)."""
+    failed = sum(1 for r in rows if r.get("error"))
+    if failed:
+        print(f"error: {failed} of {len(rows)} runs failed (their rows in {out} say why)",
+              file=sys.stderr)
+    return 1 if failed else 0
 
 
 def _unit_suffix(unit: str) -> str:
@@ -261,10 +292,12 @@ def _hierarchy(circuit) -> list[str]:
 
 def _cmd_draw(args: argparse.Namespace) -> int:
     from ..api import load_circuit
+    from ..io.destination import FIGURES, check_destination, default_name
     from ..schematic import draw
 
     circuit = load_circuit(args.file)
-    out = args.out or f"{circuit.name}.svg"
+    out = str(check_destination(args.out or default_name(circuit.name, ".svg"), FIGURES,
+                                "drawing"))
     scene = draw(circuit, out, expand=args.expand)
     print(f"{circuit.name}: {len(scene.symbols)} symbols, {len(scene.wires)} connections; "
           f"wrote {out}")
@@ -414,13 +447,23 @@ def _add_run_options(parser: argparse.ArgumentParser, csv_suffix: str, figure: s
 _FILE_HELP = "circuit YAML file, or a shipped model's name (injnet models)"
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the one-line errors of the rest of injnet (exit code 2, as argparse's)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        print(f"error: {self.prog}: {' '.join(message.split())} (see {self.prog} --help)",
+              file=sys.stderr)
+        raise SystemExit(2)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from ..analysis.metrics import FUNCTIONS
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="injnet", description="Acausal modelling of fuel-injection systems.")
     parser.add_argument("--version", action="version", version=f"injnet {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                parser_class=_Parser)
     sim = sub.add_parser("simulate", help="simulate a circuit file",
                          description="Simulate a YAML circuit and write results.")
     sim.add_argument("file", help=_FILE_HELP)
@@ -539,24 +582,48 @@ class _Reader(io.TextIOBase):
         return self._stream.isatty()
 
 
+def _terminated(signum, frame) -> None:
+    raise KeyboardInterrupt  # SIGTERM ends a run as Ctrl-C does: workers ended, rows kept
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    import signal
+    import warnings
+
     stdout = sys.stdout
     sys.stdout = reader = _Reader(stdout)
+    import threading
+
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminated) if main_thread else None
     try:
-        args = build_parser().parse_args(argv)
-        code = args.run(args)
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            # numerical warnings of a failing run come before its one error line otherwise
+            warnings.simplefilter("ignore", RuntimeWarning)
+            args = build_parser().parse_args(argv)
+            code = args.run(args)
         reader.flush()
         return code
     except InjnetError as err:
-        print(f"error: {err}", file=sys.stderr)
+        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except (MemoryError, RecursionError) as err:
+        print(f"error: out of {'memory' if isinstance(err, MemoryError) else 'stack'}: the input "
+              "is too large for this machine", file=sys.stderr)
+        return 1
+    except Exception as err:  # noqa: BLE001  (a bug of injnet's: one line, never a traceback)
+        print(f"error: internal error ({type(err).__name__}: {' '.join(str(err).split())[:300]}); "
+              "please report it with the input that caused it", file=sys.stderr)
+        return 2
     except SystemExit as done:  # argparse: --help, --version, usage errors
         reader.flush()
         raise done
     finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
         sys.stdout = stdout
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 from ..core.display import shown
 from ..core.errors import InjnetError, suggest
 from ..solver.results import Results
+from .destination import save_figure
 
 _DEFAULT_VARIABLES = ("p", "x", "mdot", "F", "i")
 
@@ -70,6 +71,6 @@ def plot_columns(results: Results, columns: Sequence[str] | None = None,
         fig.suptitle(title)
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path, dpi=110)
         plt.close(fig)
     return fig

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..core.errors import InjnetError
 from ..solver.results import Results
+from .destination import atomic, check_destination
 
 FORMATS = (".csv", ".parquet")
 _KEY = b"injnet"
@@ -34,7 +35,9 @@ def results_format(path: str | Path) -> str:
 
 
 def check_writable(path: str | Path) -> None:
-    """Fail before a run, not after it: a known extension, and pyarrow for Parquet."""
+    """Fail before a run, not after it: a known extension, a folder that can be written, and
+    pyarrow for Parquet."""
+    check_destination(path, FORMATS, "results file")
     if results_format(path) == ".parquet":
         _pyarrow()
 
@@ -49,11 +52,10 @@ def _pyarrow():
 
 
 def write_results(results: Results, path: str | Path) -> None:
-    """Write ``results`` to ``path`` (.csv or .parquet)."""
-    if results_format(path) == ".csv":
-        _write_csv(results, path)
-    else:
-        _write_parquet(results, path)
+    """Write ``results`` to ``path`` (.csv or .parquet), atomically."""
+    write = _write_csv if results_format(path) == ".csv" else _write_parquet
+    with atomic(path) as temporary:
+        write(results, temporary)
 
 
 def load_results(path: str | Path) -> Results:

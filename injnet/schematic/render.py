@@ -17,6 +17,7 @@ from matplotlib.collections import LineCollection, PatchCollection, PolyCollecti
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle as CirclePatch
 
+from ..io.destination import save_figure
 from .scene import LINE, NAME_SIZE, TEXT_SIZE, Scene
 from .symbols import KINDS, Circle, Glyph, Stroke, geometry
 
@@ -54,7 +55,7 @@ def render(scene: Scene, path: str | Path, dpi: int = 200) -> None:
         # a light PNG compression: the default level takes longer than the drawing
         extra = {"pil_kwargs": {"compress_level": 2}} if fmt == "png" else \
             {"metadata": {"Date": None}}  # the same circuit gives the same file
-        fig.savefig(path, format=fmt, dpi=dpi, facecolor="white", **extra)
+        save_figure(fig, path, dpi=dpi, facecolor="white", **extra)
 
 
 def _wires(ax, scene: Scene, stubs: dict[str, list]) -> None:

@@ -13,6 +13,7 @@ needs a new compile, and says so.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 from ..compiler.dae import Model, compile_circuit
@@ -27,12 +28,41 @@ from .simulate import Simulator
 RUN_SETTINGS = {"t_end": "s", "dt": "s", "rtol": "1", "max_step": "s"}
 
 
+#: limits of a run: the output grid (points, and values in memory) and the tolerance
+MAX_POINTS = 2_000_000
+MAX_VALUES = 100_000_000  # 800 MB of results
+RTOL_RANGE = (1e-12, 1e-2)
+
+
 def run_setting(name: str, value: object) -> float:
     """A run setting as an SI float ("3 ms" -> 0.003), with a clear error."""
     try:
-        return to_si(value, RUN_SETTINGS[name])
+        number = to_si(value, RUN_SETTINGS[name])
     except CircuitError as err:
         raise CircuitError(f"{name}: {err.message}") from None
+    if not math.isfinite(number):
+        raise CircuitError(f"{name}: {value!r} is not a finite number")
+    return number
+
+
+def check_run(t_end: float, dt: float | None, rtol: float, max_step: float,
+              columns: int) -> None:
+    """Refuse run settings that cannot give a result: a clear error with the limit."""
+    if t_end <= 0:
+        raise CircuitError(f"t_end must be > 0 s, got {t_end:g} s")
+    if dt is not None and dt <= 0:
+        raise CircuitError(f"dt (the output interval) must be > 0 s, got {dt:g} s")
+    if max_step < 0:
+        raise CircuitError(f"max_step must be >= 0 s (0: no limit), got {max_step:g} s")
+    if not RTOL_RANGE[0] <= rtol <= RTOL_RANGE[1]:
+        raise CircuitError(f"rtol {rtol:g} is out of range: IDAS needs {RTOL_RANGE[0]:g} <= rtol "
+                           f"<= {RTOL_RANGE[1]:g}")
+    points = t_end / dt if dt else 0.0
+    if points > MAX_POINTS or points * max(columns, 1) > MAX_VALUES:
+        raise CircuitError(
+            f"the output grid t_end / dt = {t_end:g} s / {dt:g} s = {points:.3g} points of "
+            f"{columns} columns is too fine (at most {MAX_POINTS:,} points and "
+            f"{MAX_VALUES:,} values): raise dt or lower t_end")
 
 
 class CompiledCircuit:
@@ -91,6 +121,7 @@ class CompiledCircuit:
         used = {"dt": setting("dt", dt, None), "rtol": setting("rtol", rtol, 1e-6),
                 "max_step": setting("max_step", max_step, 0.0),
                 "initialize": str(initialize or settings.get("initialize", "given"))}
+        check_run(end, used["dt"], used["rtol"], used["max_step"], len(self.model.y_names))  # type: ignore[arg-type]
         results = self.simulator.run(end, parameters=circuit.late_bound_values(), **used)  # type: ignore[arg-type]
         results.metadata = run_record(circuit, overrides or {}, {"t_end": end, **used})
         return results

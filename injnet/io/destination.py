@@ -1,0 +1,67 @@
+"""Where results and figures go: checked before a run, written atomically.
+
+A destination is checked before the work starts (its folder exists and can be written, it is
+not a folder itself, its extension is one that is known), so that an hour's sweep does not fail
+at the end on a typing error. Files are written to a temporary name in the same folder and
+renamed into place: a reader never sees a half-written or empty file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+from ..core.errors import InjnetError
+
+FIGURES = (".png", ".pdf", ".svg")
+
+
+def check_destination(path: str | Path, suffixes: tuple[str, ...], what: str) -> Path:
+    """``path`` as a Path, or a one-line error saying why it cannot be written."""
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        raise InjnetError(f"{what} '{path}': unknown format '{path.suffix or '(none)'}'; write "
+                          f"{', '.join(suffixes)}")
+    if path.is_dir():
+        raise InjnetError(f"{what} '{path}' is a folder; give a file name")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InjnetError(f"{what} '{path}': the folder '{folder}' does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise InjnetError(f"{what} '{path}': no permission to write there")
+    return path
+
+
+@contextlib.contextmanager
+def atomic(path: str | Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` (same suffix) to write to; renamed to ``path`` when the
+    block ends without an error, removed otherwise."""
+    path = Path(path)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix,
+                                         dir=path.parent if str(path.parent) else ".")
+    os.close(handle)
+    try:
+        yield Path(temporary)
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise
+
+
+def save_figure(fig, path: str | Path, **options) -> None:
+    """``fig.savefig`` through a temporary file (the format from ``path``'s extension)."""
+    fmt = Path(path).suffix.lstrip(".").lower()
+    with atomic(path) as temporary:
+        fig.savefig(temporary, format=fmt, **options)
+
+
+def default_name(circuit_name: str, suffix: str) -> str:
+    """A file name in the current folder made from a circuit's name (which a file may set to
+    anything): letters, digits, '-', '_' and '.' only, never a path."""
+    stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", circuit_name).strip("._") or "circuit"
+    return f"{stem[:80]}{suffix}"
