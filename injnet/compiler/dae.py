@@ -25,7 +25,7 @@ import numpy as np
 from ..core.circuit import Circuit
 from ..core.declarations import State, Table, index_range
 from ..core.domains import Stored
-from ..core.equations import Equations, Family, PortView, piecewise_linear
+from ..core.equations import Equations, Family, PortView, as_sx, piecewise_linear
 from ..core.errors import CircuitError, StructureError
 from ..core.ports import Port
 from .graph import Node, connection_sets
@@ -172,19 +172,19 @@ class _Builder:
             first = self.definitions[key].origin
             self.conflicts.append(f"'{key}' is set twice: by {first} and by {origin}")
             return
-        self.definitions[key] = _Definition(symbol, ca.densify(ca.SX(expr)), origin)
+        self.definitions[key] = _Definition(symbol, as_sx(expr), origin)
 
     def residual(self, expr: ca.SX, origin: str) -> None:
-        self.residuals.append((ca.densify(ca.SX(expr)), origin))
+        self.residuals.append((as_sx(expr), origin))
 
     def derivative(self, state: ca.SX, expr: ca.SX, origin: str) -> None:
-        self.derivatives[state.name()] = _Definition(state, ca.densify(ca.SX(expr)), origin)
+        self.derivatives[state.name()] = _Definition(state, as_sx(expr), origin)
 
     def store(self, component: str, port: Port, amounts: dict[str, Any]) -> None:
         self.stored.append((port, Stored(component, port.name, amounts)))
 
     def breakpoint(self, instant: ca.SX) -> None:
-        self.breakpoints.append(ca.densify(ca.SX(instant)))
+        self.breakpoints.append(as_sx(instant))
 
     def initial(self, state: ca.SX, expr: ca.SX) -> None:
         self.state_start[state.name()] = ca.SX(expr)

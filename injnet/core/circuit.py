@@ -23,6 +23,9 @@ from .fluid import Fluid, make_fluid
 from .units import same_dimension
 
 Connection = tuple[str, ...]
+#: components in one circuit at the most: compiling takes about 6 ms each on a laptop-class
+#: core (a 6,000-component chain: 4 s to load, 40 s to compile), so 20,000 is minutes
+MAX_COMPONENTS = 20_000
 
 
 @dataclass(frozen=True)
@@ -106,6 +109,9 @@ class Circuit:
         {parameter: key} names the parameters that follow another one."""
         if name in self.components or name in self.parameters:
             raise CircuitError(f"'{name}' is defined twice")
+        if len(self.components) >= MAX_COMPONENTS:
+            raise CircuitError(f"more than {MAX_COMPONENTS:,} components: too large a circuit to "
+                               "compile in reasonable time (split the study)")
         component = component_type(type_name)(name, values, links)
         self.components[name] = component
         return component

@@ -63,7 +63,10 @@ class Sink(Protocol):
     def initial(self, state: ca.SX, expr: ca.SX) -> None: ...
 
 
-def _expr(value: Any) -> ca.SX:
+def as_sx(value: Any) -> ca.SX:
+    """A dense SX of ``value`` (copying only what is not one already)."""
+    if isinstance(value, ca.SX) and value.is_dense():
+        return value
     return ca.densify(ca.SX(value))
 
 
@@ -114,7 +117,7 @@ class PortView:
             return
         if name not in self._symbols:
             raise AttributeError(f"port '{self._port.name}' has no variable '{name}'")
-        self._sink.define(self._symbols[name], _expr(expr), f"{self._owner}.{self._port.name}.{name}")
+        self._sink.define(self._symbols[name], as_sx(expr), f"{self._owner}.{self._port.name}.{name}")
 
 
 class Family:
@@ -211,20 +214,20 @@ class Equations:
 
     def _assign(self, column: str, symbol: ca.SX, expr: Any) -> None:
         self._defined.add(column)
-        self._sink.define(symbol, _expr(expr), f"{self._component.name}.{column}")
+        self._sink.define(symbol, as_sx(expr), f"{self._component.name}.{column}")
 
     def _set_derivative(self, column: str, symbol: ca.SX, expr: Any) -> None:
         self._derived.add(column)
-        self._sink.derivative(symbol, _expr(expr), f"{self._component.name}.der.{column}")
+        self._sink.derivative(symbol, as_sx(expr), f"{self._component.name}.der.{column}")
 
     def residual(self, expr: Any) -> None:
         """Add the implicit equation 0 = expr."""
-        self._sink.residual(_expr(expr), self._component.name)
+        self._sink.residual(as_sx(expr), self._component.name)
 
     def breakpoint(self, instant: Any) -> None:
         """Declare a corner of an input at ``instant`` (an expression of parameters): the
         integration restarts there instead of stepping across the kink."""
-        self._sink.breakpoint(_expr(instant))
+        self._sink.breakpoint(as_sx(instant))
 
     def after(self, instant: Any) -> ca.SX:
         """1 after ``instant``, 0 before it: a switch that holds over each integration segment
@@ -235,7 +238,7 @@ class Equations:
     def initial(self, state: ca.SX, expr: Any) -> None:
         """The initial value of a state as an expression of parameters, where its declared
         ``start`` is not enough (a pipe cell holds the mass of its volume at p0)."""
-        self._sink.initial(state, _expr(expr))
+        self._sink.initial(state, as_sx(expr))
 
     def store(self, port: PortView, **amounts: Any) -> None:
         """Put storage on the node of ``port``; what ``amounts`` it takes is the domain's."""

@@ -93,29 +93,44 @@ def to_si(value: object, unit: str) -> float:
     number, unit_text = _parse(value)
     if not unit_text:
         return number
-    quantity = _quantity(number, unit_text, value)
-    target = _unit(unit)
-    if quantity.dimensionality != target.dimensionality:
-        raise CircuitError(f"'{value}' has dimension {quantity.dimensionality}, expected "
-                           f"{unit or '1'} ({target.dimensionality})")
-    result = _exact(quantity, target, number)
+    try:
+        mode, scale, dimension = _conversion(unit_text, unit)
+    except CircuitError:
+        _quantity(number, unit_text, value)  # the error, with the value as written
+        raise
+    if mode == "dimension":
+        raise CircuitError(f"'{value}' has dimension {dimension}, expected {unit or '1'} "
+                           f"({_unit(unit).dimensionality})")
+    if mode == "divide":
+        result = number / scale
+    elif mode == "multiply":
+        result = number * scale
+    else:  # an offset unit (degC): pint converts each value
+        result = float(_quantity(number, unit_text, value).to(_unit(unit)).magnitude)
     if not math.isfinite(result):
         raise CircuitError(f"'{value}' is out of the range of floating-point numbers")
     return result
 
 
-def _exact(quantity: pint.Quantity, target: pint.Unit, number: float) -> float:
-    """The SI magnitude, correctly rounded where the unit is a decimal multiple or fraction of
-    the SI one: "20 us" is 20 / 1e6 = 2e-05 exactly, where 20 * 1e-6 is not."""
-    converted = float(quantity.to(target).magnitude)
-    factor = float(_UREG.Quantity(1.0, quantity.units).to(target).magnitude)
-    if not factor or not math.isclose(converted, number * factor, rel_tol=1e-12, abs_tol=0.0):
-        return converted  # an offset unit (degC) or a wide number: pint's own conversion
-    for scale, divide in ((1.0 / factor, True), (factor, False)):
+@functools.lru_cache(maxsize=4096)
+def _conversion(unit_text: str, unit: str) -> tuple[str, float, object]:
+    """How a number in ``unit_text`` becomes one in the SI ``unit``, found once per pair:
+    ("divide", n) or ("multiply", n) where the unit is a decimal fraction or multiple of the
+    SI one, so that "20 us" is 20 / 1e6 = 2e-05 exactly (20 * 1e-6 is not); ("scale", f)
+    otherwise; ("offset", 0) for units with an offset (degC); ("dimension", 0) when the
+    dimension is not the one expected (with the dimension found)."""
+    one = _quantity(1.0, unit_text, unit_text)
+    target = _unit(unit)
+    if one.dimensionality != target.dimensionality:
+        return "dimension", 0.0, one.dimensionality
+    factor = float(one.to(target).magnitude)
+    if float(_quantity(0.0, unit_text, unit_text).to(target).magnitude) != 0.0:
+        return "offset", 0.0, None
+    for scale, mode in ((1.0 / factor if factor else 0.0, "divide"), (factor, "multiply")):
         whole = round(scale)
         if 1.0 <= whole < 1e300 and abs(scale - whole) <= 1e-9 * whole:
-            return number / whole if divide else number * whole
-    return converted
+            return mode, float(whole), None
+    return "multiply", factor, None
 
 
 def si_unit_of(value: object) -> str:

@@ -32,7 +32,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..core.circuit import Circuit, Subcircuit
+from ..core.circuit import MAX_COMPONENTS, Circuit, Subcircuit
 from ..core.component import component_type
 from ..core.declarations import Parameter, Ref, Table
 from ..core.errors import CircuitError, InjnetError, suggest
@@ -182,6 +182,9 @@ class _Flattener:
             if type_name == SUBCIRCUIT:
                 children[name] = self._include(file, prefix + name, raw, where, line, chain, spec)
             else:
+                if len(self.components) >= MAX_COMPONENTS:
+                    raise CircuitError(f"more than {MAX_COMPONENTS:,} components: too large a "
+                                       "circuit to compile in reasonable time", where)
                 lines = {k: file.at(line_of(spec, k, line)) for k in raw}
                 self.components.append(_Component(prefix + name, type_name, raw, path, where, lines))
         self._connections(file, prefix, children)
