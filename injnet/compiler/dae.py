@@ -509,5 +509,9 @@ class _Builder:
 
 
 def compile_circuit(circuit: Circuit) -> Model:
-    """Compile ``circuit`` into a flat index-1 DAE (raises CircuitError / StructureError)."""
-    return _Builder(circuit).build()
+    """Compile ``circuit`` into a flat index-1 DAE (raises CircuitError / StructureError, with
+    the file and line of the component concerned)."""
+    try:
+        return _Builder(circuit).build()
+    except (CircuitError, StructureError) as err:
+        raise circuit.locate(err) from None

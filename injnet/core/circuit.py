@@ -13,12 +13,13 @@ the number, and the link is kept so that both share one late-bound symbol.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
 from .component import Component, component_type
 from .declarations import Parameter, Ref, Table
-from .errors import CircuitError, suggest
+from .errors import CircuitError, InjnetError, suggest
 from .fluid import Fluid, make_fluid
 from .units import same_dimension
 
@@ -173,6 +174,21 @@ class Circuit:
 
     def set_fluid(self, model: str, **parameters: object) -> None:
         self.fluid = make_fluid(model, **parameters)
+
+    def locate(self, error: InjnetError) -> InjnetError:
+        """The error with the file and line of the first component its message names (kept
+        when it has a place already): structure and solver errors name variables such as
+        ``node[inj.z.b].p`` or ``inj.piston.needle.x``."""
+        if error.where:
+            return error
+        names = sorted(self.components, key=len, reverse=True)
+        found = [(error.message.find(n), n) for n in names
+                 if re.search(rf"(?<![\w.]){re.escape(n)}[.\]]", error.message)]
+        if not found:
+            return error
+        first = min((i, -len(n), n) for i, n in found if i >= 0)[2]
+        place = self.where.get(f"components.{first}")
+        return error.located(f"{place}: component '{first}'" if place else f"component '{first}'")
 
     # --- parameters by key -----------------------------------------------------------------
     def _keys(self) -> list[str]:

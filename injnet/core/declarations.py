@@ -47,6 +47,14 @@ class Ref:
         return Ref(target)
 
 
+#: the largest magnitude of a parameter by its unit ("" any other): far beyond any injection
+#: system, well inside what the integrator can work with (a 1e300 Pa rail made IDAS crawl)
+_CEILING = {"Pa": 1e20, "N": 1e12, "m": 1e4, "s": 1e7, "kg": 1e6, "": 1e30}
+#: the smallest positive value of a parameter that must be > 0 (a 5e-36 F capacitance did
+#: the same)
+_FLOOR = 1e-24
+
+
 @dataclass(frozen=True)
 class Parameter:
     """A parameter: SI unit, one-line description, default (None = required), allowed range.
@@ -110,6 +118,14 @@ class Parameter:
         return value
 
     def check_range(self, value: float) -> None:
+        ceiling = _CEILING.get(self.unit, _CEILING[""])
+        if np.isfinite(value) and abs(value) > ceiling:
+            unit = "" if self.unit in ("", "1") else f" {self.unit}"
+            raise CircuitError(f"value {value:g}{unit} is beyond any physical use (at most "
+                               f"{ceiling:g}{unit} in magnitude)")
+        if self.exclusive_min and self.min == 0 and 0 < value < _FLOOR:
+            raise CircuitError(f"value {value:g} {self.unit} is too small to compute with (a "
+                               f"positive value must be at least {_FLOOR:g})")
         if self.choices is not None and value not in self.choices:
             raise CircuitError(f"value {value:g} is not one of "
                                f"{', '.join(f'{c:+g}' for c in self.choices)}")

@@ -18,7 +18,7 @@ from collections.abc import Mapping
 
 from ..compiler.dae import Model, compile_circuit
 from ..core.circuit import Circuit
-from ..core.errors import CircuitError
+from ..core.errors import CircuitError, InjnetError
 from ..core.units import to_si
 from .record import run_record
 from .results import Results
@@ -122,6 +122,9 @@ class CompiledCircuit:
                 "max_step": setting("max_step", max_step, 0.0),
                 "initialize": str(initialize or settings.get("initialize", "given"))}
         check_run(end, used["dt"], used["rtol"], used["max_step"], len(self.model.y_names))  # type: ignore[arg-type]
-        results = self.simulator.run(end, parameters=circuit.late_bound_values(), **used)  # type: ignore[arg-type]
+        try:
+            results = self.simulator.run(end, parameters=circuit.late_bound_values(), **used)  # type: ignore[arg-type]
+        except InjnetError as err:
+            raise circuit.locate(err) from None
         results.metadata = run_record(circuit, overrides or {}, {"t_end": end, **used})
         return results
