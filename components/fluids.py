@@ -109,6 +109,7 @@ class ISO4113(Fluid):
     """
 
     model_name = "iso4113"
+    valid_pressures = (1e5, 200e6)  # D17–D20: the fits are stated for 0.1–200 MPa
     temperature = Parameter("K", "fluid temperature", default=313.15, min=283.15, max=393.15)
     vapour_pressure = Parameter("Pa", "vapour pressure p_v (assumed, see docstring)",
                                 default=2e3, min=0)

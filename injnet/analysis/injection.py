@@ -118,8 +118,12 @@ class InjectionSummary:
             value = row[key]
             return f"  {label:34s} {'-' if value is None else f'{value:.{digits}g}'} {unit}"
 
-        lines = [fmt("injected_mg", "injected mass per stroke", "mg"),
-                 fmt("injected_mm3", "injected volume per stroke", "mm^3 (at 1 bar)")]
+        if self.volume < MIN_INJECTION:  # below the minimum ET: a few um of seat unloading
+            lines = [f"  {'injected':34s} no injection (below {MIN_INJECTION * 1e9:g} mm^3: "
+                     f"{self.volume * 1e9:.2g} mm^3 moved through the holes)"]
+        else:
+            lines = [fmt("injected_mg", "injected mass per stroke", "mg"),
+                     fmt("injected_mm3", "injected volume per stroke", "mm^3 (at 1 bar)")]
         for injection in self.injections if len(self.injections) > 1 else []:
             lines.append(f"  {injection.name:34s} {injection.volume * 1e9:.3g} mm^3, "
                          f"{injection.start * 1e6:.4g} to {injection.end * 1e6:.4g} us")

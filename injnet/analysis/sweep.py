@@ -110,7 +110,11 @@ def parse_axis(circuit: Circuit, key: str, text: str) -> Axis:
             raise CircuitError(f"--param {key}: {err.message}") from None
         if step_v <= 0 or stop_v < start_v:
             raise CircuitError(f"--param {key}={text}: empty range (start <= stop, step > 0)")
-        count = int(np.floor((stop_v - start_v) / step_v + 1e-9)) + 1
+        span = (stop_v - start_v) / step_v
+        if not np.isfinite(span) or span + 1 > MAX_POINTS:
+            raise CircuitError(f"--param {key}={text}: {span + 1:.3g} values; a study has at most "
+                               f"{MAX_POINTS:,} points (a coarser step?)")
+        count = int(np.floor(span + 1e-9)) + 1
         values = [float(f"{start_v + k * step_v:.12g}") for k in range(count)]
     else:
         if not items:
@@ -146,6 +150,10 @@ def _scaled(key: str, given: object, declaration, items: list[str]) -> Axis:
         except InjnetError as err:
             raise CircuitError(f"--param {key}=x{f:g}: {err.message}") from None
     return Axis(key, tuple(values), tuple(factors), SCALE)
+
+
+#: points of a study at the most (the product of its axes)
+MAX_POINTS = 100_000
 
 
 def parse_values(circuit: Circuit, key: str, text: str) -> list[float]:
@@ -309,6 +317,9 @@ def run_points(study: Study, axes: Sequence[Axis], progress: bool = True, jobs: 
     ``scheduler``: None for the local process pool (``jobs`` processes, default the cores),
     "local" for a Dask LocalCluster, or the address of a Dask scheduler. ``out``: the CSV
     written as rows finish; ``resume`` keeps the rows it already has and runs the others."""
+    size = int(np.prod([len(a.values) for a in axes], dtype=float)) if axes else 0
+    if size > MAX_POINTS:
+        raise CircuitError(f"the study has {size:,} points; at most {MAX_POINTS:,}")
     combos = list(itertools.product(*(range(len(a.values)) for a in axes)))
     if not combos:
         raise CircuitError("the study has no runs")

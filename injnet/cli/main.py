@@ -87,6 +87,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             if len(circuit.injectors()) > 1:
                 print(f"injector {path}:")
             print(summarize(circuit, results, path).text())
+    from ..analysis.validity import validity_notes
+
+    for note in validity_notes(circuit, results):
+        print(f"  note: {note}")
     if args.out:
         results.save(args.out)
         print(f"wrote {args.out}")
@@ -434,7 +438,7 @@ def _add_run_options(parser: argparse.ArgumentParser, csv_suffix: str, figure: s
                         help=f"a fixed override for every run, e.g. --set {set_example}")
     parser.add_argument("--t-end", help="end time of every run, e.g. '5 ms' (default: the "
                                         "file's; an injection still going is run longer)")
-    parser.add_argument("--jobs", type=int, help="worker processes (default: the cores)")
+    parser.add_argument("--jobs", type=_positive_int, help="worker processes (default: the cores)")
     parser.add_argument("--out", help=f"CSV file, written as runs finish (default: "
                                       f"<circuit>_{csv_suffix}.csv)")
     parser.add_argument("--plot", help=f"draw {figure} to this image")
@@ -445,6 +449,17 @@ def _add_run_options(parser: argparse.ArgumentParser, csv_suffix: str, figure: s
 
 
 _FILE_HELP = "circuit YAML file, or a shipped model's name (injnet models)"
+
+
+def _positive_int(text: str) -> int:
+    """argparse type: a whole number >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} must be at least 1")
+    return value
 
 
 class _Parser(argparse.ArgumentParser):

@@ -30,6 +30,8 @@ def _positive(value: ca.SX, floor: float) -> ca.SX:
 class Fluid:
     model_name: ClassVar[str] = ""
     parameters: ClassVar[dict[str, Parameter]] = {}
+    #: the pressures [Pa] over which the model's laws were fitted (None: no stated limit)
+    valid_pressures: ClassVar[tuple[float, float] | None] = None
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)

@@ -23,11 +23,11 @@ FIGURES = (".png", ".pdf", ".svg")
 def check_destination(path: str | Path, suffixes: tuple[str, ...], what: str) -> Path:
     """``path`` as a Path, or a one-line error saying why it cannot be written."""
     path = Path(path)
+    if path.is_dir():
+        raise InjnetError(f"{what} '{path}' is a folder; give a file name")
     if path.suffix.lower() not in suffixes:
         raise InjnetError(f"{what} '{path}': unknown format '{path.suffix or '(none)'}'; write "
                           f"{', '.join(suffixes)}")
-    if path.is_dir():
-        raise InjnetError(f"{what} '{path}' is a folder; give a file name")
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise InjnetError(f"{what} '{path}': the folder '{folder}' does not exist")

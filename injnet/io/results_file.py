@@ -38,7 +38,7 @@ def check_writable(path: str | Path) -> None:
     """Fail before a run, not after it: a known extension, a folder that can be written, and
     pyarrow for Parquet."""
     check_destination(path, FORMATS, "results file")
-    if results_format(path) == ".parquet":
+    if Path(path).suffix.lower() == ".parquet":
         _pyarrow()
 
 

@@ -484,14 +484,14 @@ class _Resolver:
             self.units[key] = entry.decl.unit
         else:
             self.active.append(key)
+            if entry.decl is not None and entry.decl.curve:
+                raise CircuitError(f"parameter '{key}': a curve takes a table, not a "
+                                   "reference", entry.where)
             target = self._target(ref.target, entry)
             unit = self._unit(target)
             if entry.decl is not None and not same_dimension(unit, entry.decl.unit):
                 raise CircuitError(f"parameter '{key}': @{ref.target} is in {unit}, expected "
                                    f"{entry.decl.unit}", entry.where)
-            if entry.decl is not None and entry.decl.curve:
-                raise CircuitError(f"parameter '{key}': a curve takes a table, not a "
-                                   "reference", entry.where)
             if target.startswith("fluid."):
                 raise CircuitError(f"parameter '{key}': @{ref.target}: fluid parameters cannot "
                                    "be followed (give the value)", entry.where)

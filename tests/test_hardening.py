@@ -1,0 +1,228 @@
+"""Bad input of every kind found by fuzzing: one located line on stderr, a non-zero exit, no
+traceback, bounded time; and what a run leaves behind (files written whole, or not at all).
+Each case is the minimal reproducer of a class of failures."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from injnet.cli.main import main
+from tests.conftest import MODELS, ROOT
+
+GOOD = """components:
+  rail: {type: pressure_source, p: 10 MPa}
+  z:    {type: orifice, d: 0.2 mm, cd: 0.7}
+  cv:   {type: chamber, volume: 5 mm^3}
+  tank: {type: tank}
+connections:
+  - [rail.port, z.a]
+  - [z.b, cv.port]
+  - [cv.port, tank.port]
+simulation: {t_end: 0.1 ms}
+"""
+
+
+def one_error_line(capsys, code: int) -> str:
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert code != 0 and len(lines) == 1, err
+    assert lines[0].startswith("error: ") and "Traceback" not in err
+    return lines[0]
+
+
+# --- YAML shapes -----------------------------------------------------------------------
+@pytest.mark.parametrize("text, fragment", [
+    ("components:\n  {x: 1}: 2\nconnections: []\n", "keys are names written as text"),
+    ("components:\n  1: {type: tank}\nconnections: []\n", "keys are names written as text, got 1"),
+    ("fluid: {model: constant, 3: 4}\ncomponents: {t: {type: tank}}\nconnections: []\n",
+     "keys are names written as text, got 3"),
+    ("components: {t: {type: tank}}\nconnections: !!pairs [{a: b}]\n", "each connection is a list"),
+    ("components: !!omap [{t: {type: tank}}]\nconnections: []\n", "'components' must map names"),
+    ("components: {t: {type: tank}}\n\x01connections: []\n", "not allowed in YAML"),
+    ("components:\n  t: {type: tank, name: x}\nconnections: []\n", "tank has no parameter 'name'"),
+    ("components:\n  t: {type: tank, self: x, type_name: y}\nconnections: []\n", "no parameter"),
+    ("components:\n  t: {type: tank, p: 0.2 mm/0}\nconnections: []\n", "unknown unit 'mm/0'"),
+    ("components:\n  t: {type: tank, p: 0.2 (mm}\nconnections: []\n", "unknown unit"),
+    ("components:\n  t: {type: tank, p: 3 mm**-0}\nconnections: []\n", "unknown unit"),
+    ("components:\n  t: {type: tank, p: 3 " + "mm*" * 200 + "mm}\nconnections: []\n", "too long"),
+    ("components:\n  t: {type: tank, p: " + "9" * 400 + "}\nconnections: []\n", "too large"),
+    ("fluid: {model: constant, density: '@t.p'}\ncomponents: {t: {type: tank}}\nconnections: []\n",
+     "fluid parameters take values, not references"),
+    ("components:\n  n: {type: nozzle_holes, n: 1, d: 1 mm, xi0: 1 um, mu_d0: 0.5, xi_M: 1 mm,\n"
+     "      mu_dM: 0.6, tau: 1 ms, mu_s: '@n.d'}\nconnections: []\n", "a curve takes a table"),
+    ("a: &a [1, 1]\nb: &b [*a, *a]\nc: &c [*b, *b]\nd: &d [*c, *c]\ne: &e [*d, *d]\nf: &f [*e, *e]\n"
+     "g: &g [*f, *f]\nh: &h [*g, *g]\ni: &i [*h, *h]\nj: &j [*i, *i]\nk: &k [*j, *j]\n"
+     "l: &l [*k, *k]\nm: &m [*l, *l]\nn: &n [*m, *m]\no: &o [*n, *n]\np: &p [*o, *o]\n"
+     "q: &q [*p, *p]\nr: &r [*q, *q]\ns: &s [*r, *r]\nt: &t [*s, *s]\nu: &u [*t, *t]\n"
+     "components: {x: {type: tank, p: *u}}\nconnections: []\n", "aliases"),
+    ("report: {injector: {nozzle: cv, needle: cv}}\n" + GOOD, "(chamber) has no result"),
+])
+def test_bad_yaml_is_one_located_line(text, fragment, tmp_path, capsys):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    line = one_error_line(capsys, main(["check", str(path)]))
+    assert fragment in line and str(path) in line
+
+
+@pytest.mark.parametrize("make, fragment", [
+    (lambda p: p.write_bytes(b"\x00\x01\xff\xfe binary"), "not a UTF-8 text file"),
+    (lambda p: p.write_text(GOOD, encoding="utf-16"), "not a UTF-8 text file"),
+    (lambda p: p.mkdir(), "is a directory"),
+])
+def test_files_that_are_not_circuits(make, fragment, tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    make(path)
+    assert fragment in one_error_line(capsys, main(["check", str(path)]))
+
+
+def test_a_device_is_not_a_circuit_file(capsys):
+    assert "is not a regular file" in one_error_line(capsys, main(["check", "/dev/zero"]))
+
+
+def test_an_unreadable_file(tmp_path, capsys, monkeypatch):
+    path = tmp_path / "c.yaml"
+    path.write_text(GOOD)
+
+    def refused(self):  # what the OS says to a user without read permission (CI runs as root)
+        raise PermissionError(13, "Permission denied", str(self))
+
+    monkeypatch.setattr(type(path), "read_bytes", refused)
+    line = one_error_line(capsys, main(["check", str(path)]))
+    assert "cannot read circuit file: Permission denied" in line and str(path) in line
+
+
+# --- run settings and their limits ------------------------------------------------------
+@pytest.mark.parametrize("args, fragment", [
+    (["--rtol", "0"], "rtol 0 is out of range"), (["--rtol", "nan"], "not a finite number"),
+    (["--rtol", "1e-14"], "out of range"), (["--rtol", "1"], "out of range"),
+    (["--dt", "0s"], "must be > 0"), (["--t-end", "1e999s"], "not a finite number"),
+    (["--t-end", "1e6s", "--dt", "1us"], "too fine"),
+    (["--set", "rail.p=1e300"], "beyond any physical use"),
+    (["--set", "cv.volume=1e-30"], "too small to compute with"),
+    (["--set", "rail.p=@z.d"], "a reference cannot be set by an override"),
+])
+def test_run_settings_out_of_range_are_refused_before_the_run(args, fragment, tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text(GOOD)
+    assert fragment in one_error_line(capsys, main(["simulate", str(path), *args]))
+
+
+def test_a_usage_error_is_one_line(capsys):
+    assert "expected one argument" in one_error_line(capsys, _exit_code(["simulate", "x", "--t-end"]))
+
+
+def _exit_code(argv) -> int:
+    try:
+        return main(argv)
+    except SystemExit as done:
+        return int(done.code)
+
+
+@pytest.mark.parametrize("option, value", [("--jobs", "0"), ("--jobs", "-1")])
+def test_sweep_options_out_of_range(option, value, capsys):
+    code = _exit_code(["sweep", "control_volume", "--param", "rail.p=80,90MPa", "--metric",
+                       "m=max(cv.p)", option, value])
+    assert "--jobs" in one_error_line(capsys, code)
+
+
+def test_a_sweep_grid_too_large_is_refused(capsys):
+    code = main(["sweep", "control_volume", "--param", "rail.p=1:1e19:1Pa", "--metric",
+                 "m=max(cv.p)"])
+    assert "points" in one_error_line(capsys, code)
+
+
+# --- destinations: checked before the run, written whole ----------------------------------
+@pytest.mark.parametrize("target, fragment", [
+    ("missing/r.csv", "does not exist"), (".", "is a folder"), ("r.xyz", "unknown format"),
+])
+def test_a_bad_destination_fails_before_the_run(target, fragment, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "c.yaml").write_text(GOOD)
+    started = time.perf_counter()
+    line = one_error_line(capsys, main(["simulate", "c.yaml", "--out", target]))
+    assert fragment in line and "simulated" not in capsys.readouterr().out
+    assert time.perf_counter() - started < 5
+    line = one_error_line(capsys, main(["simulate", "c.yaml", "--plot", target.replace("csv", "png")]))
+    assert fragment in line
+
+
+def test_a_default_output_name_stays_in_the_current_folder(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "deep").mkdir()
+    circuit = "circuit: ../../evil/name\n" + GOOD
+    (tmp_path / "deep" / "c.yaml").write_text(circuit)
+    assert main(["sweep", "deep/c.yaml", "--param", "rail.p=8,9MPa", "--metric", "m=max(cv.p)",
+                 "--jobs", "1", "--quiet"]) == 0
+    written = [p.name for p in tmp_path.iterdir() if p.suffix == ".csv"]
+    assert written == ["evil_name_sweep.csv"]
+
+
+def test_files_are_written_whole_or_not_at_all(tmp_path):
+    from injnet.io.destination import atomic
+
+    target = tmp_path / "r.csv"
+    target.write_text("the old file")
+    with pytest.raises(RuntimeError), atomic(target) as temporary:
+        temporary.write_text("half")
+        raise RuntimeError("the run died")
+    assert target.read_text() == "the old file" and sorted(tmp_path.iterdir()) == [target]
+    with atomic(target) as temporary:
+        temporary.write_text("new")
+    assert target.read_text() == "new" and sorted(tmp_path.iterdir()) == [target]
+
+
+def test_a_study_whose_runs_all_fail_exits_non_zero(tmp_path, capsys):
+    out = tmp_path / "n.csv"
+    code = main(["nozzle-study", "solenoid_injector", "--holes", "3", "--total-area", "-1 mm^2",
+                 "--out", str(out), "--quiet"])
+    assert code != 0 and "error:" in capsys.readouterr().err
+
+
+# --- signals: Ctrl-C and SIGTERM end a sweep with its workers, rows kept -------------------
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_ends_a_sweep_and_its_workers(sig, tmp_path):
+    out = tmp_path / "s.csv"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "injnet.cli.main", "sweep", "control_volume", "--param",
+         "rail.p=60:160:1MPa", "--metric", "m=max(cv.p)", "--jobs", "2", "--quiet",
+         "--out", str(out), "--t-end", "20 ms"], cwd=tmp_path, stderr=subprocess.PIPE,
+        text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    deadline = time.time() + 60
+    while time.time() < deadline and (not out.exists() or out.read_text().count("\n") < 3):
+        time.sleep(0.2)
+    children = _children(proc.pid)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode != 0 and "error: interrupted" in err and "Traceback" not in err
+    time.sleep(1)
+    assert not [p for p in children if _alive(p)], "worker processes outlived the sweep"
+    rows = out.read_text().splitlines()
+    assert len(rows) >= 3 and rows[0].startswith("rail.p")
+
+
+def _children(pid: int) -> list[int]:
+    found = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True, text=True)
+    return [int(p) for p in found.stdout.split()]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    state = subprocess.run(["ps", "-o", "stat=", "-p", str(pid)], capture_output=True, text=True)
+    return bool(state.stdout.strip()) and not state.stdout.strip().startswith("Z")
+
+
+# --- validity: said, not silently crossed ---------------------------------------------
+def test_leaving_the_fluid_fit_and_cavitating_are_reported(capsys):
+    assert main(["simulate", str(MODELS / "solenoid_injector.yaml"), "--set", "rail.p=250MPa",
+                 "--t-end", "1.2 ms"]) == 0
+    out = capsys.readouterr().out
+    assert "fitted up to 200 MPa" in out and "below the vapour pressure" in out
