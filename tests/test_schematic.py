@@ -9,6 +9,7 @@ import itertools
 import pytest
 
 from injnet.cli.main import main
+from injnet.compiler.graph import connection_sets
 from injnet.core.circuit import Circuit
 from injnet.core.units import engineering
 from injnet.io.yaml_loader import load_circuit
@@ -81,38 +82,74 @@ def _joined(segments, ends) -> bool:
         len({root(i) for i in range(len(segments))}) == 1
 
 
-@pytest.fixture(scope="module", params=SHIPPED, ids=lambda p: p.stem)
+@pytest.fixture(scope="module", params=[(m, x) for m in SHIPPED for x in (False, True)],
+                ids=lambda p: f"{p[0].stem}-{'expanded' if p[1] else 'collapsed'}")
 def shipped(request):
-    c = load_circuit(request.param)
-    return c, build_scene(c, expand=bool(c.subcircuits))  # one symbol per component
+    path, expand = request.param
+    c = load_circuit(path)
+    return c, expand, build_scene(c, expand=expand)
 
 
-def test_one_symbol_per_component(shipped):
-    c, scene = shipped
-    assert sorted(scene.symbols) == sorted(c.components)
+def _drawn_as(c: Circuit, expand: bool) -> dict[str, str]:
+    """component -> the symbol that must stand for it: itself when expanded, else the
+    top-level subcircuit instance it belongs to (its path's first part, if that is one)."""
+    if expand:
+        return {name: name for name in c.components}
+    return {name: name.split(".")[0] if name.split(".")[0] in c.subcircuits else name
+            for name in c.components}
+
+
+def test_one_symbol_per_component_or_block(shipped):
+    c, expand, scene = shipped
+    drawn = _drawn_as(c, expand)
+    assert sorted(scene.symbols) == sorted(set(drawn.values()))
     for name, sym in scene.symbols.items():
-        assert sym.kind in KINDS and sym.label[0] == name and sym.members == (name,)
-        if c.components[name].type_name in CATALOGUE:
-            assert sym.kind != "box", f"{name} has an ISO symbol but got a plain box"
+        assert sym.kind in KINDS
+        assert sorted(sym.members) == sorted(n for n, s in drawn.items() if s == name)
+        if name in c.components:
+            assert sym.label[0] == name and sym.members == (name,)
+            if c.components[name].type_name in CATALOGUE:
+                assert sym.kind != "box", f"{name} has an ISO symbol but got a plain box"
+        else:  # a block: named with its circuit, its ports the names it exposes
+            sub = c.subcircuits[name]
+            assert sym.kind == "block" and sym.label[0] == f"{name}: {sub.name}"
+            assert set(sym.ports) <= set(sub.ports), f"{name} shows inner ports {set(sym.ports)}"
+            for glyph in (g for g in geometry(sym.kind, *sym.body, _local(sym)) if hasattr(g, "text")):
+                assert glyph.text in sub.ports
 
 
-def test_every_connection_is_drawn_joined_through_its_ports(shipped):
-    c, scene = shipped
-    assert sorted(w.ports for w in scene.wires) == sorted(tuple(x) for x in c.connections)
+def _local(sym):
+    return {p: (x - sym.center[0], y - sym.center[1]) for p, (x, y) in sym.ports.items()}
+
+
+def test_every_node_is_drawn_joined_through_its_ports(shipped):
+    c, expand, scene = shipped
+    drawn = _drawn_as(c, expand)
+    nodes, _ = connection_sets(c)
+    owners = {tuple(".".join(r) for r in n.ports): {drawn[comp] for comp, _ in n.ports}
+              for n in nodes}
+    # a node is drawn unless it lies wholly inside one block
+    expected = [ports for ports, syms in owners.items()
+                if len(syms) > 1 or next(iter(syms)) in c.components]
+    assert sorted(w.ports for w in scene.wires) == sorted(expected)
+    assert len(expected) < len(nodes) or expand or not c.subcircuits
     for wire in scene.wires:
-        for port, end in zip(wire.ports, wire.ends):
-            comp, _, name = port.rpartition(".")
-            assert scene.symbols[comp].ports[name] == pytest.approx(end)
+        assert {s for s, _ in wire.terminals} == owners[wire.ports]
+        for (name, port), end in zip(wire.terminals, wire.ends):
+            assert scene.symbols[name].ports[port] == pytest.approx(end)
+            if name in c.components:
+                assert f"{name}.{port}" in wire.ports
+            else:
+                assert c.subcircuits[name].ports[port] in wire.ports
         for (x1, y1), (x2, y2) in wire.segments:
             assert abs(x1 - x2) < EPS or abs(y1 - y2) < EPS, "wires are horizontal or vertical"
         assert _joined(wire.segments, wire.ends), f"{wire.ports} is not one joined line"
-        domains = {scene.symbols[p.rpartition('.')[0]].domains[p.rpartition('.')[2]]
-                   for p in wire.ports}
+        domains = {scene.symbols[s].domains[p] for s, p in wire.terminals}
         assert domains == {wire.domain}
 
 
 def test_nothing_overlaps(shipped):
-    _, scene = shipped
+    _, _, scene = shipped
     for a, b in itertools.combinations(scene.symbols.values(), 2):
         assert not _overlap(a.box, b.box), f"{a.name} overlaps {b.name}"
     for wire in scene.wires:
@@ -121,7 +158,7 @@ def test_nothing_overlaps(shipped):
                 assert not _segment_enters(seg, _label_box(sym)), \
                     f"a wire of {wire.ports[0]} runs over the label of {sym.name}"
                 assert not _segment_enters(seg, _body_box(sym)) or \
-                    any(p.rpartition(".")[0] == sym.name for p in wire.ports), \
+                    any(s == sym.name for s, _ in wire.terminals), \
                     f"a wire of {wire.ports[0]} runs through {sym.name}"
     pieces = [(k, seg) for k, w in enumerate(scene.wires) for seg in w.segments]
     for (i, a), (j, b) in itertools.combinations(pieces, 2):
@@ -134,14 +171,14 @@ def test_nothing_overlaps(shipped):
 
 
 def test_junction_dots_only_where_three_lines_meet(shipped):
-    _, scene = shipped
+    _, _, scene = shipped
     for wire in scene.wires:
         for dot in wire.junctions:
             meeting = sum(2 if _touches(dot, s) and dot not in s else 1
                           for s in wire.segments if _touches(dot, s))
             assert meeting >= 3
-        if len(wire.ports) >= 3:
-            assert wire.junctions, f"{wire.ports} joins {len(wire.ports)} ports without a dot"
+        if len(wire.terminals) >= 3:
+            assert wire.junctions, f"{wire.ports} joins {len(wire.terminals)} ports without a dot"
     for wire, other in itertools.permutations(scene.wires, 2):  # a dot joins only its own net
         for dot in wire.junctions:
             assert not any(_touches(dot, s) for s in other.segments), \
@@ -261,45 +298,78 @@ def test_draw_writes_svg_with_text_png_and_pdf(tmp_path, capsys):
     assert "use .svg, .png or .pdf" in capsys.readouterr().err
 
 
-def _with_subcircuit() -> Circuit:
-    """An injector whose nozzle is an instance 'noz' (dotted names, as the flat circuit of a
-    subcircuit will have them), built bypassing Circuit.add's identifier check."""
-    c = Circuit("grouped")
-    c.add("rail", "pressure_source", p="140 MPa")
-    c.add("feed", "orifice", d="0.3 mm", cd=0.7)
-    c.add("needle", "mass", m="3 g")
-    c.add("cyl", "tank", p="4 MPa")
-    parts = Circuit("parts")
-    parts.add("sac", "chamber", volume="0.4 mm^3", p0="4 MPa")
-    parts.add("seat", "cone_poppet", D_seat="2.5 mm", alpha="30 deg", cd=0.8)
-    parts.add("holes", "nozzle_holes", n=7, d="0.14 mm", xi0="60 um", mu_d0=0.55, xi_M="500 um",
-              mu_dM=0.75, mu_s=[["0 mm", 0.7], ["0.6 mm", 0.86]], tau="0.1 ms")
-    for name, comp in parts.components.items():
-        comp.name = f"noz.{name}"
-        c.components[comp.name] = comp
-    for ports in (["rail.port", "feed.a"], ["feed.b", "noz.seat.a"],
-                  ["noz.seat.b", "noz.sac.port", "noz.holes.a"], ["noz.holes.b", "cyl.port"],
-                  ["needle.flange", "noz.seat.flange", "noz.holes.flange"]):
-        c.connect(*ports)
-    return c
+NOZZLE_PART = """\
+circuit: nozzle_part
+ports: {inlet: seat.a, out: holes.b, needle: seat.flange}
+components:
+  seat:  {type: cone_poppet, D_seat: 2.5 mm, alpha: 30 deg, cd: 0.8}
+  sac:   {type: chamber, volume: 0.4 mm^3, p0: 4 MPa}
+  holes: {type: orifice, d: 0.14 mm, cd: 0.7}
+connections:
+  - [seat.b, sac.port, holes.a]
+"""
+WITH_NOZZLE = """\
+circuit: grouped
+components:
+  rail:   {type: pressure_source, p: 140 MPa}
+  feed:   {type: orifice, d: 0.3 mm, cd: 0.7}
+  needle: {type: mass, m: 3 g}
+  noz:    {type: subcircuit, file: nozzle_part.yaml}
+  probe:  {type: pressure_sensor}
+  cyl:    {type: tank, p: 4 MPa}
+connections:
+  - [rail.port, feed.a]
+  - [feed.b, noz.inlet]
+  - [noz.out, cyl.port]
+  - [needle.flange, noz.needle]
+  - [probe.port, noz.sac.port]     # reaches inside, past the exposed ports
+"""
 
 
-def test_a_subcircuit_instance_collapses_into_one_block():
-    c = _with_subcircuit()
-    block = build_scene(c).symbols
-    assert sorted(block) == ["cyl", "feed", "needle", "noz", "rail"]
-    noz = block["noz"]
+def test_a_subcircuit_instance_collapses_into_one_block(tmp_path):
+    (tmp_path / "nozzle_part.yaml").write_text(NOZZLE_PART)
+    (tmp_path / "grouped.yaml").write_text(WITH_NOZZLE)
+    c = load_circuit(tmp_path / "grouped.yaml")
+    scene = build_scene(c)
+    assert sorted(scene.symbols) == ["cyl", "feed", "needle", "noz", "probe", "rail"]
+    noz = scene.symbols["noz"]
     assert noz.kind == "block" and sorted(noz.members) == ["noz.holes", "noz.sac", "noz.seat"]
-    # its ports are those that connect outside; the inner node (seat.b, sac, holes.a) is gone
-    assert sorted(noz.ports) == ["holes.b", "holes.flange", "seat.a", "seat.flange"]
-    wires = {w.ports for w in build_scene(c).wires}
-    assert ("noz.seat.b", "noz.sac.port", "noz.holes.a") not in wires and len(wires) == 4
+    assert noz.label == ["noz: nozzle_part", "nozzle_part.yaml, 3 parts"]
+    # the exposed names; the probe's node meets the block at the inner path
+    assert sorted(noz.ports) == ["inlet", "needle", "out", "sac.port"]
+    probe = next(w for w in scene.wires if "probe.port" in w.ports)
+    assert sorted(probe.terminals) == [("noz", "sac.port"), ("probe", "port")]
+    # the inner node (seat.b, sac, holes.a) is the probe's; no wire stays inside the block
+    assert len(scene.wires) == 5
 
     expanded = build_scene(c, expand=True)
     assert sorted(expanded.symbols) == sorted(c.components)
-    assert len(expanded.wires) == len(c.connections)
-    for a, b in itertools.combinations(expanded.symbols.values(), 2):
-        assert not _overlap(a.box, b.box)
+    assert len(expanded.wires) == 5
+    assert expanded.symbols["noz.sac"].ports.keys() == {"port"}
+
+
+def test_expand_opens_one_instance_and_its_blocks_stay_closed():
+    c = load_circuit(MODELS / "solenoid_injector.yaml")
+    scene = build_scene(c, expand=["inj"])
+    blocks = sorted(n for n, s in scene.symbols.items() if s.kind == "block")
+    assert blocks == ["inj.nozzle", "inj.piston", "inj.valve"]
+    assert "inj.z" in scene.symbols and "inj.nozzle.holes" not in scene.symbols
+    assert scene.symbols["inj.nozzle"].label[0] == "inj.nozzle: nozzle"
+    deeper = build_scene(c, expand=["inj.nozzle"])  # opens inj too
+    assert "inj.nozzle.holes" in deeper.symbols and "inj.valve" in deeper.symbols
+
+
+def test_draw_expand_from_the_command_line(tmp_path, capsys):
+    model = str(MODELS / "solenoid_injector.yaml")
+    assert main(["draw", model, "-o", str(tmp_path / "a.svg")]) == 0
+    assert "8 symbols, 7 nodes" in capsys.readouterr().out
+    assert main(["draw", model, "--expand", "-o", str(tmp_path / "b.svg")]) == 0
+    assert "54 symbols" in capsys.readouterr().out
+    assert main(["draw", model, "--expand", "inj", "-o", str(tmp_path / "c.svg")]) == 0
+    assert "21 symbols" in capsys.readouterr().out
+    assert main(["draw", model, "--expand", "injx", "-o", str(tmp_path / "d.svg")]) == 1
+    err = capsys.readouterr().err
+    assert "no subcircuit instance 'injx' (did you mean: inj?)" in err and err.count("\n") == 1
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))

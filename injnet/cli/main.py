@@ -161,8 +161,9 @@ def _cmd_draw(args: argparse.Namespace) -> int:
 
     circuit = load_circuit(args.file)
     out = args.out or f"{circuit.name}.svg"
-    scene = draw(circuit, out, expand=args.expand)
-    print(f"{circuit.name}: {len(scene.symbols)} symbols, {len(scene.wires)} connections; "
+    expand = args.expand or []
+    scene = draw(circuit, out, expand=True if True in expand else expand)
+    print(f"{circuit.name}: {len(scene.symbols)} symbols, {len(scene.wires)} nodes; "
           f"wrote {out}")
     return 0
 
@@ -340,8 +341,9 @@ def build_parser() -> argparse.ArgumentParser:
     drw.add_argument("file", help="circuit YAML file")
     drw.add_argument("-o", "--out", help="image file: .svg, .png or .pdf (default: "
                                          "<circuit>.svg)")
-    drw.add_argument("--expand", action="store_true",
-                     help="draw the parts of subcircuits instead of one block each")
+    drw.add_argument("--expand", action="append", nargs="?", const=True, metavar="INSTANCE",
+                     help="draw the parts of every subcircuit instead of one block each; "
+                          "--expand inj opens that instance only (repeatable)")
     drw.set_defaults(run=_cmd_draw)
     chk = sub.add_parser("check", help="compile a circuit and report its equations",
                          description="Compile a circuit and report its DAE and any problem.")

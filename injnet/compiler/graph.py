@@ -42,11 +42,10 @@ def _resolve(circuit: Circuit, text: str, where: str | None) -> tuple[PortRef, P
     return (comp_name, port_name), comp.ports[port_name]
 
 
-def connection_sets(circuit: Circuit) -> tuple[list[Node], list[tuple[PortRef, Port]]]:
-    """The nodes of the circuit, and the optional ports left unconnected.
-
-    Raises CircuitError for unknown ports, mixed domains on a node and unconnected ports.
-    """
+def port_sets(circuit: Circuit) -> tuple[list[list[PortRef]], dict[PortRef, Port]]:
+    """Every port of the circuit in its connection set (connection lists that share a port are
+    one set; a port left unconnected is a set of its own), sets and ports in declared order;
+    and the declared ports. Raises CircuitError for unknown ports and mixed domains."""
     graph = nx.Graph()
     declared: dict[PortRef, Port] = {}
     for comp_name, comp in circuit.components.items():
@@ -61,12 +60,21 @@ def connection_sets(circuit: Circuit) -> tuple[list[Node], list[tuple[PortRef, P
             kinds = ", ".join(f"{'.'.join(r)} ({declared[r].domain.name})" for r in refs)
             raise CircuitError(f"connection joins ports of different domains: {kinds}", where)
         graph.add_edges_from(zip(refs, refs[1:]))
+    order = {ref: i for i, ref in enumerate(declared)}
+    sets = [sorted(members, key=order.__getitem__) for members in nx.connected_components(graph)]
+    return sorted(sets, key=lambda ports: order[ports[0]]), declared
+
+
+def connection_sets(circuit: Circuit) -> tuple[list[Node], list[tuple[PortRef, Port]]]:
+    """The nodes of the circuit, and the optional ports left unconnected.
+
+    Raises CircuitError for unknown ports, mixed domains on a node and unconnected ports.
+    """
+    sets, declared = port_sets(circuit)
     nodes: list[Node] = []
     unconnected: list[PortRef] = []
     optional_free: list[tuple[PortRef, Port]] = []
-    order = {ref: i for i, ref in enumerate(declared)}
-    for members in sorted(nx.connected_components(graph), key=lambda m: min(order[r] for r in m)):
-        ports = sorted(members, key=order.__getitem__)
+    for ports in sets:
         if len(ports) == 1:
             ref = ports[0]
             if declared[ref].optional:

@@ -1,9 +1,9 @@
 """Draw a circuit as an ISO 1219-1 fluid-power schematic: ``draw(circuit, "circuit.svg")``.
 
-One concept per module: ``scene`` (what is shown: a symbol per component, a wire per
-connection), ``layout`` (a layered graph layout on networkx: where each symbol goes) and
-``routing`` (the orthogonal wires between layers), ``symbols`` (the catalogue of ISO 1219 and
-IEC symbols, as geometry) and ``render`` (matplotlib output).
+One concept per module: ``scene`` (what is shown: a symbol per component or collapsed
+subcircuit instance, a wire per node), ``layout`` (a layered graph layout on networkx: where
+each symbol goes) and ``routing`` (the orthogonal wires between layers), ``symbols`` (the
+catalogue of ISO 1219 and IEC symbols, as geometry) and ``render`` (matplotlib output).
 
 Why matplotlib and not schemdraw: schemdraw's elements are electrical (IEC/IEEE), with no
 fluid-power symbol, so every hydraulic symbol would be a custom element anyway, and its
@@ -19,16 +19,17 @@ from pathlib import Path
 from ..core.circuit import Circuit
 from ..core.errors import InjnetError
 from .render import FORMATS, render
-from .scene import Scene, Symbol, Wire, build_scene
+from .scene import Expand, Scene, Symbol, Wire, build_scene
 
 __all__ = ["FORMATS", "Scene", "Symbol", "Wire", "build_scene", "draw"]
 
 
-def draw(circuit: Circuit, path: str | Path, expand: bool = False) -> Scene:
+def draw(circuit: Circuit, path: str | Path, expand: Expand = False) -> Scene:
     """Draw ``circuit`` to ``path`` (.svg, .png or .pdf); returns the scene that was drawn.
 
-    ``expand`` draws the components of subcircuit instances one by one instead of one block
-    per instance.
+    Each subcircuit instance is one block; ``expand=True`` draws the components of every
+    instance one by one, ``expand=["inj"]`` opens the instances named (and their ancestors),
+    their own subcircuits staying blocks.
     """
     path = Path(path)
     if path.suffix.lstrip(".").lower() not in FORMATS:

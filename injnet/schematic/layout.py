@@ -22,7 +22,7 @@ Lengths in millimetres, y pointing down.
 from __future__ import annotations
 
 import itertools
-from collections import defaultdict, deque
+from collections import Counter, defaultdict, deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -251,6 +251,9 @@ def _pull_together(graph: nx.MultiGraph, layer: dict[Key, int], free: set[Key]) 
         layer[key] = here
         return span + INLINE_PENALTY * penalty
 
+    # between equal spans, the layer with fewer parts (a ground beside a crowded column of
+    # drivers goes to the other side of its junction, where there is room by its wires)
+    crowd = Counter(v for k, v in layer.items() if k[0] == "c")
     for _ in range(12):
         moved = False
         for key in sorted(free, key=str):
@@ -258,8 +261,13 @@ def _pull_together(graph: nx.MultiGraph, layer: dict[Key, int], free: set[Key]) 
             if not near:
                 continue
             options = [c for c in range(min(near) - 2, max(near) + 3) if c not in near]
-            best = min(options, key=lambda c: (cost(key, c), abs(c - layer[key])))
+            part = key[0] == "c"
+            best = min(options, key=lambda c: (cost(key, c), crowd[c] - (part and c == layer[key]),
+                                               abs(c - layer[key])))
             if best != layer[key]:
+                if part:
+                    crowd[layer[key]] -= 1
+                    crowd[best] += 1
                 layer[key], moved = best, True
         if not moved:
             break

@@ -1,22 +1,30 @@
 """The scene: what a schematic shows, placed, before any drawing library sees it.
 
 One ``Symbol`` per component (or per collapsed subcircuit instance), with its label, body,
-reserved box and port positions; one ``Wire`` per connection, as orthogonal segments with
+reserved box and port positions; one ``Wire`` per node (a connection set: connection lists
+that share a port are one node, as the compiler joins them), as orthogonal segments with
 junction dots. Tests read the scene to check the drawing (one symbol per component, every
-connection drawn, nothing overlapping); the renderer only strokes it.
+node drawn, nothing overlapping); the renderer only strokes it.
 
-Subcircuits: a component of instance ``noz`` is named ``noz.sac`` in the flat circuit.
-Unless ``expand`` is set, the components of each top-level instance are drawn as one labelled
-block whose ports are those of its components that connect outside it ("sac.port").
+Subcircuits: a component of instance ``inj.nozzle`` is named ``inj.nozzle.holes`` in the flat
+circuit. Each instance that is not opened (``expand``: every instance, or the paths given and
+their ancestors) is drawn as one labelled block, "inj: solenoid_injector_assembly", whose
+ports are the names the instance exposes (``inlet``, ``return``, ...); a node that reaches
+inside without an exposed port (a connection written to ``inj.z.a``) meets the block at the
+inner path ("z.a"). Nodes wholly inside a block are not drawn.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
-from ..core.circuit import Circuit
-from ..core.report import ROLES
+from ..compiler.graph import port_sets
+from ..core.circuit import Circuit, Subcircuit
+from ..core.errors import CircuitError, suggest
+from ..core.report import KINDS as REPORT_KINDS
 from .layout import NetSpec, NodeSpec, layout
 from .symbols import INLINE_HALF, KINDS, key_parameters, symbol_kind
 
@@ -25,6 +33,8 @@ NAME_SIZE = 7.0  # pt, the component's name
 TEXT_SIZE = 6.0  # pt, its parameters
 LINE = 1.25  # line height / font size
 _MM_PER_PT = 25.4 / 72
+#: what ``expand`` takes: False (every instance a block), True (none), or instance paths to open
+Expand = bool | Iterable[str]
 
 
 @dataclass
@@ -44,8 +54,9 @@ class Symbol:
 @dataclass
 class Wire:
     domain: str
-    ports: tuple[str, ...]  # the joined ports, "component.port" as in the circuit
-    ends: tuple[Point, ...]  # where they are drawn, in the same order
+    ports: tuple[str, ...]  # the node: every "component.port" it joins, as in the circuit
+    terminals: tuple[tuple[str, str], ...]  # (symbol, port) where it is drawn to
+    ends: tuple[Point, ...]  # their positions, in the same order
     segments: list[tuple[Point, Point]]
     junctions: list[Point]
 
@@ -79,63 +90,136 @@ def _font(size: float, bold: bool):
     return FontProperties(size=size, weight="bold" if bold else "normal")
 
 
-def groups(circuit: Circuit, expand: bool) -> dict[str, str]:
-    """component -> the block it is drawn in (itself unless it is part of a collapsed
-    subcircuit instance: the first part of a dotted name)."""
-    return {name: name if expand or "." not in name else name.split(".", 1)[0]
-            for name in circuit.components}
+def opened(circuit: Circuit, expand: Expand) -> set[str]:
+    """The subcircuit instances drawn open: all (``expand=True``), none, or the given paths
+    with their ancestors (opening "inj.nozzle" opens "inj")."""
+    if expand is True:
+        return set(circuit.subcircuits)
+    if expand is False:
+        return set()
+    out: set[str] = set()
+    for path in expand:
+        if path not in circuit.subcircuits:
+            known = sorted(circuit.subcircuits)
+            raise CircuitError(f"--expand {path}: no subcircuit instance '{path}'"
+                               f"{suggest(path, known)}; instances: {', '.join(known) or 'none'}")
+        parts = path.split(".")
+        out.update(".".join(parts[:k]) for k in range(1, len(parts) + 1))
+    return out
 
 
-def build_scene(circuit: Circuit, expand: bool = False) -> Scene:
-    """Lay out ``circuit`` as a schematic (components of subcircuits collapsed into one block
-    per instance unless ``expand``)."""
-    owner = groups(circuit, expand)
-    gauges = {name for role, quantity in ROLES.items() if quantity == "p"
-              for names in [circuit.report.get("injector", {}).get(role, [])]
-              for name in (names if isinstance(names, list) else [names])}
+def groups(circuit: Circuit, expand: Expand) -> dict[str, str]:
+    """component -> the symbol it is drawn in: itself, or the outermost subcircuit instance
+    around it that is not opened."""
+    shown = opened(circuit, expand)
+    owner = {}
+    for name in circuit.components:
+        parts = name.split(".")
+        paths = (".".join(parts[:k]) for k in range(1, len(parts)))
+        owner[name] = next((path for path in paths
+                            if path in circuit.subcircuits and path not in shown), name)
+    return owner
 
-    # the nets, with the ports of collapsed parts renamed to the block's ("sac.port")
-    nets: list[NetSpec] = []
-    joined: list[tuple[tuple[str, ...], tuple[tuple[str, str], ...]]] = []
-    domains: dict[str, dict[str, str]] = {}
+
+def _gauges(circuit: Circuit) -> set[str]:
+    """Components whose pressure a report reads (a gauge is drawn on them)."""
+    out = set()
+    for kinds in circuit.reports.values():
+        for kind, roles in kinds.items():
+            quantity = REPORT_KINDS[kind][0]
+            for role, names in roles.items():
+                if quantity.get(role) == "p":
+                    out.update(names if isinstance(names, list) else [names])
+    return out
+
+
+def _terminals(ports: list[str], owner: dict[str, str], subcircuits: dict[str, Subcircuit],
+               reached: set[str]) -> list[tuple[str, str]]:
+    """Where a node meets the symbols: (component, port), or (block, exposed port name) for
+    the ports of a collapsed instance; where the node has no exposed port, the inner path of
+    the port a connection from outside names (``reached``)."""
+    out: dict[tuple[str, str], None] = {}
+    inside: dict[str, list[str]] = {}
+    for text in ports:
+        comp, _, port = text.rpartition(".")
+        block = owner[comp]
+        if block == comp:
+            out[(comp, port)] = None
+        else:
+            inside.setdefault(block, []).append(text)
+    for block, texts in inside.items():
+        names = [name for name, target in subcircuits[block].ports.items() if target in texts]
+        if not names:
+            named = [t for t in texts if t in reached] or texts
+            names = [named[0][len(block) + 1:]]
+        out.update(((block, name), None) for name in names)
+    return list(out)
+
+
+def _reached(circuit: Circuit, owner: dict[str, str]) -> set[str]:
+    """Ports that a connection joins to a port drawn in another symbol."""
+    out = set()
     for connection in circuit.connections:
-        members = []
-        for text in connection:
-            comp, _, port = text.rpartition(".")
-            block = owner[comp]
-            block_port = port if block == comp else f"{comp[len(block) + 1:]}.{port}"
-            members.append((block, block_port))
-            domain = type(circuit.components[comp]).ports[port].domain.name
-            domains.setdefault(block, {})[block_port] = domain
-        if len({b for b, _ in members}) == 1 and members[0][0] not in circuit.components:
-            continue  # a net inside one collapsed block
-        nets.append(NetSpec(domains[members[0][0]][members[0][1]], tuple(members)))
-        joined.append((tuple(connection), tuple(members)))
+        blocks = [owner[text.rpartition(".")[0]] for text in connection]
+        out.update(t for t, b in zip(connection, blocks) if any(o != b for o in blocks))
+    return out
+
+
+def build_scene(circuit: Circuit, expand: Expand = False) -> Scene:
+    """Lay out ``circuit`` as a schematic: each subcircuit instance one block unless opened
+    (``expand=True`` opens all, or give the instance paths to open)."""
+    owner = groups(circuit, expand)
+    gauges = _gauges(circuit)
+    sets, declared = port_sets(circuit)
+    reached = _reached(circuit, owner)
+
+    nets: list[NetSpec] = []
+    nodes: list[tuple[str, ...]] = []
+    domains: dict[str, dict[str, str]] = {}
+    targets: dict[str, dict[str, str]] = {}  # block -> its port -> the "component.port" inside
+    for refs in sets:
+        if len(refs) < 2:
+            continue
+        ports = [".".join(r) for r in refs]
+        terminals = _terminals(ports, owner, circuit.subcircuits, reached)
+        if len({b for b, _ in terminals}) == 1 and terminals[0][0] not in circuit.components:
+            continue  # a node inside one collapsed block
+        domain = declared[refs[0]].domain.name
+        for block, port in terminals:
+            domains.setdefault(block, {})[port] = domain
+            if block not in circuit.components:
+                inner = circuit.subcircuits[block].ports.get(port, f"{block}.{port}")
+                targets.setdefault(block, {})[port] = inner
+        nets.append(NetSpec(domain, tuple(terminals)))
+        nodes.append(tuple(ports))
 
     specs: dict[str, NodeSpec] = {}
     labels: dict[str, list[str]] = {}
     kinds: dict[str, str] = {}
     types: dict[str, str] = {}
     for block in dict.fromkeys(owner.values()):
+        mine = domains.get(block, {})
         if block in circuit.components:
             comp = circuit.components[block]
             kind = symbol_kind(comp)
             if kind == "chamber" and block in gauges:
                 kind = "chamber_gauge"
             lines = [block, *key_parameters(comp)]
-            ports = tuple(p for p in type(comp).ports if p in domains.get(block, {}))
-            flow = {p: _flow_sense(comp.type_name, p) for p in ports
-                    if domains[block][p] == "hydraulic"}
+            ports = tuple(p for p in type(comp).ports if p in mine)
+            flow = {p: _flow_sense(comp.type_name, p) for p in ports if mine[p] == "hydraulic"}
             supply, type_name = comp.type_name in ("pressure_source", "flow_source"), comp.type_name
         else:
-            parts = [n for n, b in owner.items() if b == block]
-            kind, type_name = "block", "subcircuit"
-            lines = [block, f"subcircuit, {len(parts)} parts"]
-            ports = tuple(domains.get(block, {}))
-            flow = {p: _flow_sense(circuit.components[f"{block}.{p.rpartition('.')[0]}"].type_name,
-                                   p.rpartition(".")[2])
-                    for p in ports if domains[block][p] == "hydraulic"}
-            supply = False
+            sub = circuit.subcircuits[block]
+            parts = sum(1 for b in owner.values() if b == block)
+            kind, type_name, supply = "block", "subcircuit", False
+            lines = [f"{block}: {sub.name}", f"{Path(sub.file).name}, {parts} parts"]
+            order = [*sub.ports, *sorted(mine)]
+            ports = tuple(p for p in dict.fromkeys(order) if p in mine)
+            flow = {}
+            for p in ports:
+                if mine[p] == "hydraulic":
+                    comp_name, _, inner = targets[block][p].rpartition(".")
+                    flow[p] = _flow_sense(circuit.components[comp_name].type_name, inner)
         base = KINDS[kind]
         width = base.width
         if kind == "block":  # room for its port names on both sides
@@ -157,9 +241,10 @@ def build_scene(circuit: Circuit, expand: bool = False) -> Scene:
                                 tuple(n for n, b in owner.items() if b == block))
     wires = []
     for route in placed.routes:
-        connection, members = joined[route.net]
-        ends = tuple(placed.nodes[b].ports[p] for b, p in members)
-        wires.append(Wire(nets[route.net].domain, connection, ends, route.segments, route.junctions))
+        net = nets[route.net]
+        ends = tuple(placed.nodes[b].ports[p] for b, p in net.members)
+        wires.append(Wire(net.domain, nodes[route.net], net.members, ends, route.segments,
+                          route.junctions))
     return Scene(circuit.name, symbols, wires, placed.size)
 
 

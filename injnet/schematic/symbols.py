@@ -182,6 +182,15 @@ def _chamber(w, h, ports, gauge: bool = False):
     return out
 
 
+def _gauge(w, h, ports):
+    """ISO 1219 pressure gauge: a circle with a needle arrow, on its line from the port."""
+    s = _side(ports, ("port",), -1.0)
+    r = 3.0
+    return [Stroke(((s * w / 2, 0), (s * r, 0))), Circle((0, 0), r, fill="white"),
+            Stroke(((-1.9, 1.9), (1.9, -1.9)), width=0.7),
+            Stroke(((1.9, -1.9), (0.6, -1.4), (1.4, -0.6)), closed=True, fill="black")]
+
+
 def _piston(w, h, ports):
     s = _side(ports, ("flange",), 1.0)  # the rod leaves towards the flange, at its height
     rod = ports["flange"][1] if "flange" in ports else 0.0
@@ -334,6 +343,7 @@ KINDS: dict[str, Kind] = {
     "plate_valve": Kind(10, 8, _plate_valve),
     "chamber": Kind(8, 12, _chamber, 3.0),
     "chamber_gauge": Kind(8, 18, lambda w, h, p: _chamber(w, h, p, gauge=True), 3.0),
+    "gauge": Kind(8, 7, _gauge),
     "piston": Kind(14, 9, _piston, 4.5),
     "pipe": Kind(16, 6, _pipe, inline=True),
     "mass": Kind(10, 8, _mass, 4.0),
@@ -372,6 +382,7 @@ CATALOGUE: dict[str, tuple[str, tuple[str, ...]]] = {
     "ball_poppet": ("ball_valve", ("D_b", "D_S")),
     "cone_poppet": ("cone_valve", ("D_seat", "alpha")),
     "chamber": ("chamber", ("volume",)),
+    "pressure_sensor": ("gauge", ()),
     "piston": ("piston", ("D_p", "D_r")),
     "pipe": ("pipe", ("L", "d", "N")),
     "mass": ("mass", ("m",)),
