@@ -1,9 +1,10 @@
 """Schematic drawing times for every shipped model: layout (scene) and each output format.
 
-Prints, per model, the median over 3 runs of building the scene (layout and wires) and of
-rendering it to SVG, PNG and PDF, and their sum for SVG (target: the solenoid injector,
-54 components, in <= 2 s). The whole command, ``injnet draw``, adds the interpreter and the
-import of injnet (about 1 s here): time it with farm-bench.
+Prints, per model (and per model made of subcircuits, also expanded: "+x"), the median over 3
+runs of building the scene (layout and wires) and of rendering it to SVG, PNG and PDF, and
+their sum for SVG (target: the solenoid injector, 54 components expanded, in <= 2 s). The
+whole command, ``injnet draw``, adds the interpreter and the import of injnet (about 0.7 s
+here): time it with farm-bench.
 
 Run: python benchmarks/bench_schematic.py
 """
@@ -33,18 +34,19 @@ def _median(run, repeat: int = 3) -> float:
 
 def main() -> None:
     out = Path(tempfile.mkdtemp())
-    print(f"{'model':20s} {'parts':>5s} {'scene':>7s} {'svg':>7s} {'png':>7s} {'pdf':>7s} "
+    print(f"{'model':20s} {'syms':>5s} {'scene':>7s} {'svg':>7s} {'png':>7s} {'pdf':>7s} "
           f"{'scene+svg':>9s}  [s]")
     for path in sorted(MODELS.glob("*.yaml")):
         circuit = load_circuit(path)
-        scene = build_scene(circuit)  # warm: fonts, caches
-        render(scene, out / "warm.svg")
-        t_scene = _median(lambda: build_scene(circuit))  # noqa: B023
-        t = {fmt: _median(lambda: render(scene, out / f"{path.stem}.{fmt}"))  # noqa: B023
-             for fmt in ("svg", "png", "pdf")}
-        print(f"{path.stem:20s} {len(circuit.components):5d} {t_scene:7.3f} {t['svg']:7.3f} "
-              f"{t['png']:7.3f} {t['pdf']:7.3f} {t_scene + t['svg']:9.3f}")
-
+        for expand in (False, True) if circuit.subcircuits else (False,):
+            scene = build_scene(circuit, expand=expand)  # warm: fonts, caches
+            render(scene, out / "warm.svg")
+            t_scene = _median(lambda: build_scene(circuit, expand=expand))  # noqa: B023
+            t = {fmt: _median(lambda: render(scene, out / f"{path.stem}.{fmt}"))  # noqa: B023
+                 for fmt in ("svg", "png", "pdf")}
+            name = path.stem + ("+x" if expand else "")
+            print(f"{name:20s} {len(scene.symbols):5d} {t_scene:7.3f} {t['svg']:7.3f} "
+                  f"{t['png']:7.3f} {t['pdf']:7.3f} {t_scene + t['svg']:9.3f}")
 
 if __name__ == "__main__":
     main()

@@ -1,4 +1,7 @@
-"""Regenerate the schematics in docs/figures/: one SVG and one PNG per shipped model.
+"""Regenerate the schematics in docs/figures/: one SVG and one PNG per shipped model, its
+subcircuits drawn as blocks; for a model made of subcircuits, also the expanded drawing
+(``schematic_<model>_expanded``: every component of every instance; as SVG only when it has
+more than ``PNG_LIMIT`` symbols, whose PNG would weigh megabytes).
 
 Run from the repository root: python docs/make_schematics.py   (a few seconds; prints the time
 each drawing takes)
@@ -14,16 +17,20 @@ from injnet.schematic import draw
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / "docs" / "figures"
+PNG_LIMIT = 100
 
 
 def main() -> None:
     for path in sorted((ROOT / "models").glob("*.yaml")):
         circuit = load_circuit(path)
-        for suffix in ("svg", "png"):
-            start = time.perf_counter()
-            scene = draw(circuit, FIGURES / f"schematic_{path.stem}.{suffix}")
-            print(f"{path.stem:20s} {suffix}: {len(scene.symbols):3d} symbols, "
-                  f"{time.perf_counter() - start:.2f} s")
+        for expand in (False, True) if circuit.subcircuits else (False,):
+            stem = f"schematic_{path.stem}" + ("_expanded" if expand else "")
+            large = expand and len(circuit.components) > PNG_LIMIT
+            for suffix in ("svg",) if large else ("svg", "png"):
+                start = time.perf_counter()
+                scene = draw(circuit, FIGURES / f"{stem}.{suffix}", expand=expand)
+                print(f"{stem:40s} {suffix}: {len(scene.symbols):3d} symbols, "
+                      f"{time.perf_counter() - start:.2f} s")
 
 
 if __name__ == "__main__":

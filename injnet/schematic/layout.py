@@ -58,6 +58,7 @@ class NodeSpec:
     supply: bool = False  # a pressure or flow source: where the flow starts
     drain: bool = False  # a tank: where it ends
     inline: float = 0.0  # a two-terminal part: half its length when drawn upright
+    group: str = ""  # the subcircuit instance it belongs to: kept together in its column
 
 
 @dataclass(frozen=True)
@@ -106,7 +107,7 @@ def layout(nodes: Mapping[str, NodeSpec], nets: Sequence[NetSpec],
     graph = _graph(nodes, nets)
     layer = _layers(graph, nodes, nets, pins)
     links, levels = _split(graph, layer)
-    order = _order(levels, links, pins)
+    order = _order(levels, links, pins, _groups(nodes, nets))
     port_y, sides = _ports(nodes, links, order)
     heights = {("c", n): max(spec.height, 2 * max((abs(y) for y in port_y[n].values()), default=0)
                              + 4.0) for n, spec in nodes.items()}
@@ -251,8 +252,8 @@ def _pull_together(graph: nx.MultiGraph, layer: dict[Key, int], free: set[Key]) 
         layer[key] = here
         return span + INLINE_PENALTY * penalty
 
-    # between equal spans, the layer with fewer parts (a ground beside a crowded column of
-    # drivers goes to the other side of its junction, where there is room by its wires)
+    # between equal spans, a part hanging on one node (a ground, a mass) takes the layer with
+    # fewer parts: beside a crowded column of drivers a ground finds no room by its wires
     crowd = Counter(v for k, v in layer.items() if k[0] == "c")
     for _ in range(12):
         moved = False
@@ -261,11 +262,15 @@ def _pull_together(graph: nx.MultiGraph, layer: dict[Key, int], free: set[Key]) 
             if not near:
                 continue
             options = [c for c in range(min(near) - 2, max(near) + 3) if c not in near]
-            part = key[0] == "c"
-            best = min(options, key=lambda c: (cost(key, c), crowd[c] - (part and c == layer[key]),
-                                               abs(c - layer[key])))
+            leaf = key[0] == "c" and len(near) == 1
+
+            def rank(c: int, key: Key = key, leaf: bool = leaf) -> tuple:
+                room = crowd[c] - (c == layer[key]) if leaf else 0
+                return cost(key, c), room, abs(c - layer[key])
+
+            best = min(options, key=rank)
             if best != layer[key]:
-                if part:
+                if key[0] == "c":
                     crowd[layer[key]] -= 1
                     crowd[best] += 1
                 layer[key], moved = best, True
@@ -328,8 +333,33 @@ def _crossings(order: list[list[Key]], by_left: dict[int, list[_Link]]) -> int:
     return total
 
 
+def _groups(nodes: Mapping[str, NodeSpec], nets: Sequence[NetSpec]) -> dict[Key, str]:
+    """The instance of each part, and of each junction whose members are all in one; none
+    unless there are two instances to keep apart."""
+    out: dict[Key, str] = {("c", n): s.group for n, s in nodes.items() if s.group}
+    if len(set(out.values())) < 2:
+        return {}
+    for i, net in enumerate(nets):
+        found = {nodes[c].group for c, _ in net.members}
+        if len(found) == 1 and "" not in found:
+            out[("n", i)] = found.pop()
+    return out
+
+
+def _together(lev: list[Key], groups: Mapping[Key, str]) -> list[Key]:
+    """The layer with the members of each instance next to each other, where their mean
+    place is, in their order (what belongs to no instance stays where it is)."""
+    if not groups:
+        return lev
+    places: dict[object, list[int]] = defaultdict(list)
+    for j, key in enumerate(lev):
+        places[groups.get(key, key)].append(j)
+    rank = {g: sum(js) / len(js) for g, js in places.items()}
+    return sorted(lev, key=lambda k: (rank[groups.get(k, k)], lev.index(k)))
+
+
 def _order(levels: list[list[Key]], links: list[_Link],
-           pins: Mapping[str, tuple[float, float]]) -> list[list[Key]]:
+           pins: Mapping[str, tuple[float, float]], groups: Mapping[Key, str]) -> list[list[Key]]:
     left_of: dict[Key, list[Key]] = defaultdict(list)
     right_of: dict[Key, list[Key]] = defaultdict(list)
     by_left: dict[int, list[_Link]] = defaultdict(list)
@@ -354,8 +384,9 @@ def _order(levels: list[list[Key]], links: list[_Link],
                 near = [ref[n] for n in neighbours[key] if n in ref]
                 return sum(near) / len(near) if near else place
 
-            order[i] = [k for _, _, k in sorted((barycentre(k, j), j, k) for j, k in enumerate(lev))]
-        _transpose(order, left_of, right_of, pins)
+            order[i] = _together([k for _, _, k in sorted((barycentre(k, j), j, k)
+                                                          for j, k in enumerate(lev))], groups)
+        _transpose(order, left_of, right_of, pins, groups)
         cost = _crossings(order, by_left)
         if cost < best_cost:
             best, best_cost = [list(lev) for lev in order], cost
@@ -368,7 +399,7 @@ def _order(levels: list[list[Key]], links: list[_Link],
 
 
 def _transpose(order: list[list[Key]], left_of: dict[Key, list[Key]],
-               right_of: dict[Key, list[Key]], pins: Mapping) -> None:
+               right_of: dict[Key, list[Key]], pins: Mapping, groups: Mapping[Key, str]) -> None:
     """Swap neighbours in a layer while that removes crossings (the "transpose" step)."""
     pos = {k: j for lev in order for j, k in enumerate(lev)}
 
@@ -383,6 +414,8 @@ def _transpose(order: list[list[Key]], left_of: dict[Key, list[Key]],
                 a, b = lev[j], lev[j + 1]
                 if (a[0] == "c" and a[1] in pins) or (b[0] == "c" and b[1] in pins):
                     continue
+                if groups.get(a) != groups.get(b) and a in groups and b in groups:
+                    continue  # two instances: they stay apart
                 if crossing(b, a) < crossing(a, b):
                     lev[j], lev[j + 1] = b, a
                     pos[a], pos[b] = j + 1, j

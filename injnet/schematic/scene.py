@@ -227,8 +227,10 @@ def build_scene(circuit: Circuit, expand: Expand = False) -> Scene:
         label_w = max([text_width(lines[0], NAME_SIZE, bold=True),
                        *(text_width(t, TEXT_SIZE) for t in lines[1:])])
         label_h = (NAME_SIZE + TEXT_SIZE * (len(lines) - 1)) * LINE * _MM_PER_PT + 1.0
+        top = block.split(".")[0]
         specs[block] = NodeSpec(width, base.height, (label_w, label_h), ports, flow, supply,
-                                type_name == "tank", INLINE_HALF if base.inline else 0.0)
+                                type_name == "tank", INLINE_HALF if base.inline else 0.0,
+                                top if top in circuit.subcircuits and top != block else "")
         labels[block], kinds[block], types[block] = lines, kind, type_name
 
     pins = {name: xy for name, xy in circuit.layout.items() if name in specs}
