@@ -23,7 +23,8 @@ def wall_friction(mdot: ca.SX, rho: ca.SX, nu: ca.SX, d: float | ca.SX, area: ca
     laminar = 32 * nu * mdot / d**2
     reynolds = ca.fabs(u) * d / nu
     turbulent = 0.316 * (reynolds + 1e-12) ** -0.25 * rho * u * ca.fabs(u) * area / (2 * d)
-    return ca.if_else(ca.fabs(laminar) > ca.fabs(turbulent), laminar, turbulent)
+    # ">=": at rest (both 0) the laminar branch holds, so the friction keeps its slope there
+    return ca.if_else(ca.fabs(laminar) >= ca.fabs(turbulent), laminar, turbulent)
 
 
 class Pipe(Component):
