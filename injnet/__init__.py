@@ -5,9 +5,11 @@
     >>> results["cv.p"]            # control-volume pressure [Pa] on the output grid
     >>> compiled = injnet.compile("models/control_volume.yaml")   # compile once ...
     >>> compiled.simulate(parameters={"rail.p": "100 MPa"})       # ... run many times
+    >>> injnet.linearize(compiled).modes                          # natural frequencies at rest
 """
 
 from . import components  # noqa: E402,F401,I001  (registers the component library)
+from .analysis.linear import LinearModel, Mode, linearize
 from .api import compile, load_circuit, simulate  # noqa: A004
 from .compiler.dae import Model, compile_circuit
 from .core.circuit import Circuit
@@ -17,7 +19,8 @@ from .solver.results import Results
 from .solver.simulate import Simulator
 
 __all__ = [
-    "Circuit", "CircuitError", "CompiledCircuit", "InjnetError", "Model", "Results", "Simulator",
-    "SolverError", "StructureError", "compile", "compile_circuit", "load_circuit", "simulate",
+    "Circuit", "CircuitError", "CompiledCircuit", "InjnetError", "LinearModel", "Mode", "Model",
+    "Results", "Simulator", "SolverError", "StructureError", "compile", "compile_circuit",
+    "linearize", "load_circuit", "simulate",
 ]
 __version__ = "0.1.0"

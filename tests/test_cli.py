@@ -54,7 +54,8 @@ def test_describe_unknown_type_suggests(capsys):
 
 
 @pytest.mark.parametrize("command", [[], ["simulate"], ["check"], ["list-components"],
-                                     ["describe"], ["sweep"], ["nozzle-study"]])
+                                     ["describe"], ["sweep"], ["nozzle-study"], ["draw"],
+                                     ["linearize"]])
 def test_every_command_has_help(command):
     proc = subprocess.run([sys.executable, "-m", "injnet.cli.main", *command, "--help"],
                           capture_output=True, text=True)
