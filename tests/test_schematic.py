@@ -196,6 +196,18 @@ def test_flow_runs_from_supply_to_return():
     assert x["seat"] < x["sac"] and x["seat"] < x["holes"] < x["cyl"]
 
 
+def test_flow_runs_through_blocks_from_supply_to_return():
+    c = load_circuit(MODELS / "solenoid_injector.yaml")
+    x = {n: s.center[0] for n, s in build_scene(c).symbols.items()}
+    assert x["rail"] < x["rail_throttle"] < x["line"] < x["inj"] < x["tank"]
+    # opened one level: the control path passes the piston block (Z side to A side, through
+    # R_AZ inside it) and the control valve's block (inlet to outlet)
+    x = {n: s.center[0] for n, s in build_scene(c, expand=["inj"]).symbols.items()}
+    path = ["line", "inj.z", "inj.piston", "inj.a", "inj.valve", "inj.r_t", "tank"]
+    assert [x[a] < x[b] for a, b in itertools.pairwise(path)] == [True] * (len(path) - 1)
+    assert x["inj.z"] < x["inj.cv_z"] and x["inj.piston"] < x["inj.cv_a"] < x["inj.valve"]
+
+
 def test_a_valve_written_b_to_a_is_drawn_the_way_the_fluid_goes():
     # the piezo injector's control valve has b on the control side and a on the return side
     scene = build_scene(load_circuit(MODELS / "piezo_injector.yaml"))

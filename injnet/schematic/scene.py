@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
+import networkx as nx
+
 from ..compiler.graph import port_sets
 from ..core.circuit import Circuit, Subcircuit
 from ..core.errors import CircuitError, suggest
@@ -215,11 +217,8 @@ def build_scene(circuit: Circuit, expand: Expand = False) -> Scene:
             lines = [f"{block}: {sub.name}", f"{Path(sub.file).name}, {parts} parts"]
             order = [*sub.ports, *sorted(mine)]
             ports = tuple(p for p in dict.fromkeys(order) if p in mine)
-            flow = {}
-            for p in ports:
-                if mine[p] == "hydraulic":
-                    comp_name, _, inner = targets[block][p].rpartition(".")
-                    flow[p] = _flow_sense(circuit.components[comp_name].type_name, inner)
+            flow = _block_flow(circuit, block, owner, sets,
+                               {p: targets[block][p] for p in ports if mine[p] == "hydraulic"})
         base = KINDS[kind]
         width = base.width
         if kind == "block":  # room for its port names on both sides
@@ -248,6 +247,33 @@ def build_scene(circuit: Circuit, expand: Expand = False) -> Scene:
         wires.append(Wire(net.domain, nodes[route.net], net.members, ends, route.segments,
                           route.junctions))
     return Scene(circuit.name, symbols, wires, placed.size)
+
+
+def _block_flow(circuit: Circuit, block: str, owner: dict[str, str],
+                sets: list[list[tuple[str, str]]], ports: dict[str, str]) -> dict[str, int]:
+    """The flow sense of a block's hydraulic ports {port: inner "component.port"}: a port that
+    the fluid reaches from another port of the block through its parts (a -> b) is an outlet
+    (+1), one from which it reaches another an inlet (-1), any other takes its inner port's
+    sense (a volume or a piston face: -1)."""
+    where = {ref: k for k, refs in enumerate(sets) for ref in refs}
+    inner = nx.DiGraph()
+    for name, comp in circuit.components.items():
+        if owner[name] == block and {"a", "b"} <= set(comp.ports) and \
+                comp.ports["a"].domain.name == "hydraulic":
+            inner.add_edge(where[(name, "a")], where[(name, "b")])
+    node = {p: where[tuple(t.rsplit(".", 1))] for p, t in ports.items()}
+    sense = {}
+    for p, target in ports.items():
+        others = [node[o] for o in ports if o != p and node[o] != node[p]]
+        here = node[p] in inner
+        if here and any(o in inner and nx.has_path(inner, o, node[p]) for o in others):
+            sense[p] = 1
+        elif here and any(o in inner and nx.has_path(inner, node[p], o) for o in others):
+            sense[p] = -1
+        else:
+            comp, _, port = target.rpartition(".")
+            sense[p] = _flow_sense(circuit.components[comp].type_name, port)
+    return sense
 
 
 def _flow_sense(type_name: str, port: str) -> int:
