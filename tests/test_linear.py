@@ -136,8 +136,8 @@ def test_chamber_filled_through_a_leak_is_a_first_order_lag():
     (mode,) = model.modes
     assert mode.eigenvalue == pytest.approx(-1 / tau, rel=1e-9) and mode.damping == 1.0
     assert model.integrators == ["supply.m", "leak.m"]  # masses passed: nothing depends on them
-    f = np.array([0.01, 0.1, 1.0, 10.0]) / (2 * math.pi * tau)
-    truth = 1 / (1 + 2j * np.pi * f * tau)
+    f = np.array([0.0, 0.01, 0.1, 1.0, 10.0]) / (2 * math.pi * tau)  # 0 Hz: the integrators
+    truth = 1 / (1 + 2j * np.pi * f * tau)  # feed nothing back, so the gain there is finite
     assert model.frequency_response(f)[0, 0] == pytest.approx(truth, rel=1e-6)
 
 

@@ -74,7 +74,7 @@ class Mode:
         return self.eigenvalue.imag != 0
 
     def states(self, count: int = 3) -> str:
-        """ "needle.x 0.48, needle.v 0.48, cv.m 0.02" """
+        """The ``count`` states taking part most, as "needle.x 0.48, needle.v 0.48, cv.m 0.02"."""
         return ", ".join(f"{name} {share:.2f}" for name, share in self.participation[:count])
 
 
@@ -102,19 +102,34 @@ class LinearModel:
     scale: np.ndarray  # of each state, for well-conditioned solves (nominal or |x|)
 
     def frequency_response(self, frequencies: Sequence[float] | np.ndarray) -> np.ndarray:
-        """G(i 2 pi f) = C (i 2 pi f - A)^-1 B + D: complex, shape (outputs, inputs, len(f))."""
+        """G(i 2 pi f) = C (i 2 pi f - A)^-1 B + D: complex, shape (outputs, inputs, len(f));
+        infinite on an eigenvalue. The integrators (which feed nothing back) are solved apart,
+        x_i = (A_i x + B_i u) / (i 2 pi f), so they do not make the response at 0 Hz infinite
+        unless an output reads them."""
         f = np.asarray(frequencies, dtype=float)
         s = self.scale
         a = self.A * s[None, :] / s[:, None]  # the same system in x / scale
         b, c = self.B / s[:, None], self.C * s[None, :]
-        n = len(s)
+        counters = [self.states.index(n) for n in self.integrators]
+        rest = [i for i in range(len(s)) if i not in set(counters)]
+        a_r, b_r, c_r = a[np.ix_(rest, rest)], b[rest], c[:, rest]
+        read = [i for i in counters if np.any(c[:, i] != 0)]
         out = np.empty((len(self.outputs), len(self.inputs), len(f)), dtype=complex)
-        if not n:
-            out[:] = self.D[:, :, None]
-            return out
-        lhs = 2j * np.pi * f[:, None, None] * np.eye(n)[None] - a[None]
-        solved = np.linalg.solve(lhs, np.broadcast_to(b, (len(f), *b.shape)).astype(complex))
-        out[:] = np.moveaxis(c[None] @ solved, 0, -1) + self.D[:, :, None]
+        reading = np.any(c[:, read] != 0, axis=1)  # outputs that read an integrator
+        for k, fk in enumerate(f):
+            jw = 2j * np.pi * fk
+            try:
+                x = np.linalg.solve(jw * np.eye(len(rest)) - a_r, b_r.astype(complex))
+            except np.linalg.LinAlgError:  # on an eigenvalue
+                out[:, :, k] = np.inf
+                continue
+            g = c_r @ x + self.D
+            if fk == 0:
+                g[reading] = np.inf
+            else:
+                for i in read:
+                    g = g + np.outer(c[:, i], a[i, rest] @ x + b[i]) / jw
+            out[:, :, k] = g
         return out
 
     def default_frequencies(self, points: int = 400) -> np.ndarray:
@@ -311,7 +326,7 @@ class Linearizer:
             g, gz = (np.array(v) for v in self._newton(x, z, p, t, t))
             step = np.linalg.lstsq(gz * scale[None, :], g.ravel(), rcond=None)[0] * scale
             z = z - step
-            if np.all(np.abs(step) <= 1e-12 * np.maximum(np.abs(z), scale)):
+            if np.all(np.abs(step) <= 1e-10 * np.maximum(np.abs(z), scale)):
                 return z
         raise SolverError("the algebraic equations have no solution at the operating point "
                           "(Newton did not converge); try another time")
