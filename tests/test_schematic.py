@@ -57,6 +57,20 @@ def _collinear_overlap(a, b) -> bool:
     return False
 
 
+def _same_line_pairs(scene):
+    """Pairs of wire pieces (wire index, segment) that lie on one horizontal or vertical line:
+    the only ones that can run along each other."""
+    lines: dict[tuple, list] = {}
+    for k, wire in enumerate(scene.wires):
+        for seg in wire.segments:
+            (x1, y1), (x2, y2) = seg
+            for key in (("y", round(y1, 6)) if abs(y1 - y2) < EPS else None,
+                        ("x", round(x1, 6)) if abs(x1 - x2) < EPS else None):
+                if key is not None:
+                    lines.setdefault(key, []).append((k, seg))
+    return [pair for group in lines.values() for pair in itertools.combinations(group, 2)]
+
+
 def _touches(p, seg) -> bool:
     (x, y), ((x1, y1), (x2, y2)) = p, seg
     return (min(x1, x2) - EPS <= x <= max(x1, x2) + EPS
@@ -160,8 +174,7 @@ def test_nothing_overlaps(shipped):
                 assert not _segment_enters(seg, _body_box(sym)) or \
                     any(s == sym.name for s, _ in wire.terminals), \
                     f"a wire of {wire.ports[0]} runs through {sym.name}"
-    pieces = [(k, seg) for k, w in enumerate(scene.wires) for seg in w.segments]
-    for (i, a), (j, b) in itertools.combinations(pieces, 2):
+    for (i, a), (j, b) in _same_line_pairs(scene):
         if i != j:
             assert not _collinear_overlap(a, b), \
                 f"{scene.wires[i].ports} runs along {scene.wires[j].ports}"
@@ -270,8 +283,7 @@ def test_pins_in_a_large_circuit_keep_the_drawing_sound():
     assert round(scene.symbols["tank"].center[0], 6) == columns[0]
     for a, b in itertools.combinations(scene.symbols.values(), 2):
         assert not _overlap(a.box, b.box), f"{a.name} overlaps {b.name}"
-    pieces = [(k, seg) for k, w in enumerate(scene.wires) for seg in w.segments]
-    for (i, a), (j, b) in itertools.combinations(pieces, 2):
+    for (i, a), (j, b) in _same_line_pairs(scene):
         assert i == j or not _collinear_overlap(a, b)
     for wire in scene.wires:
         assert _joined(wire.segments, wire.ends)
