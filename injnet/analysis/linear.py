@@ -284,8 +284,12 @@ class Linearizer:
         circuit = self.compiled.bind(parameters)
         p = m.parameter_values(circuit.late_bound_values())
         if time is None:
-            results = self.compiled.run(circuit, t_end=_START_RUN, dt=_START_RUN,
-                                        initialize="static")
+            try:
+                results = self.compiled.run(circuit, t_end=_START_RUN, dt=_START_RUN,
+                                            initialize="static")
+            except SolverError as err:
+                raise SolverError(f"{err.message}; or linearise at the state of a run at a "
+                                  "time T instead (--at T)") from None
             t, point = 0.0, "static start (t = 0)"
             x = np.array([results.columns[n][0] for n in m.x_names])
         else:
