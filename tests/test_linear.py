@@ -98,7 +98,7 @@ connections:
 def test_closed_open_pipe_organ_modes_within_the_discretisation_error(cells):
     """f_n = (2n - 1) c / 4L. The staggered grid (half cells at the ends) is the spring-mass
     chain whose modes are f_n,N = f_n sin(theta) / theta, theta = (2n - 1) pi / 4N: low by
-    theta^2/6 - theta^4/120, second order in 1/N (0.04 %, 0.4 %, 1.0 % for n = 1, 2, 3 at
+    theta^2/6 - theta^4/120, second order in 1/N (0.026 %, 0.23 %, 0.64 % for n = 1, 2, 3 at
     N = 20; a quarter of that at N = 40). The laminar wall friction 32 nu / d^2, the same in
     every segment, takes alpha/2 off each eigenvalue's real part and leaves |lambda| alone."""
     model = injnet.linearize(circuit(OPEN_CLOSED.replace("{N}", str(cells))))
