@@ -115,7 +115,7 @@ def test_plot_draws_chosen_columns_in_engineering_units_one_panel_per_unit(tmp_p
 
 @pytest.mark.parametrize("command", [[], ["simulate"], ["check"], ["list-components"],
                                      ["describe"], ["sweep"], ["nozzle-study"], ["plot"],
-                                     ["models"]])
+                                     ["models"], ["draw"], ["linearize"]])
 def test_every_command_has_help(command):
     proc = subprocess.run([sys.executable, "-m", "injnet.cli.main", *command, "--help"],
                           capture_output=True, text=True)
