@@ -106,13 +106,22 @@ class NozzleHoles(FlowPath):
         mu = s.mu_h
         if s.l is not None:
             # wall friction of the hole in series with the lift-dependent losses (D5–D6):
-            # 1/mu^2 = 1/mu_h^2 + f l/d, f from the Reynolds number of the mu_h jet: at equal
-            # total area the small holes, with the larger l/d, lose more
-            reynolds = ca.fabs(mu) * ca.sqrt(2 / rho) * root * s.d / nu
-            f = ca.fmax(64 / (reynolds + 1e-9), 0.316 * (reynolds + 1e-9) ** -0.25)
-            mu = 1 / ca.sqrt(1 / (mu**2 + 1e-12) + f * s.l / s.d)
+            # 1/mu^2 = 1/mu_h^2 + f l/d. Laminar, f = 64/Re with Re = mu U d/nu of the flow
+            # itself (U the ideal jet velocity): a quadratic in mu, solved exactly, which gives
+            # Poiseuille's flow, linear in dp, as dp -> 0; turbulent (Blasius), Re of the mu_h
+            # jet. The larger friction holds (the smaller mu). At equal total area the small
+            # holes, with the larger l/d, lose more.
+            velocity = ca.sqrt(2 / rho) * root
+            a = 64 * nu * s.l / (velocity * s.d**2)
+            laminar = 2 / (a + ca.sqrt(a**2 + 4 / (mu**2 + 1e-12)))
+            reynolds = ca.fabs(mu) * velocity * s.d / nu
+            turbulent = 1 / ca.sqrt(1 / (mu**2 + 1e-12) + 0.316 * (reynolds + 1e-9) ** -0.25 * s.l / s.d)
+            mu = ca.fmin(laminar, turbulent)
         if s.r is not None:
             mu = choked(mu, vena_contracta(s.r / s.d), ca.fmax(s.a.p, s.b.p), s.fluid.p_v(), s.dp)
         s.mu = mu
-        self.through(s, mu * area * ca.sqrt(2 * rho) * _signed_sqrt(s.dp, s.dp_lin), rho)
+        # mu sqrt(2 rho |dp|) sign(dp): with the laminar friction mu ~ sqrt|dp|, the flow is
+        # linear through dp = 0; without friction the sqrt law is smoothed over dp_lin
+        law = s.dp / root if s.l is not None else _signed_sqrt(s.dp, s.dp_lin)
+        self.through(s, mu * area * ca.sqrt(2 * rho) * law, rho)
         s.flange.F = 0
