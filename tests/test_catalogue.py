@@ -10,7 +10,8 @@ import injnet
 from injnet.core.component import component_types
 from injnet.core.ports import ELECTRICAL, HYDRAULIC, MAGNETIC, MECHANICAL
 
-TYPES = component_types()
+# the library and plug-ins; components defined by tests (type names "_test_...") are not part of it
+TYPES = {name: cls for name, cls in component_types().items() if not name.startswith("_test")}
 
 # Smallest complete parameter sets for the standard run (SI or unit strings).
 EXAMPLES = {
