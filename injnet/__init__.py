@@ -8,6 +8,8 @@
     >>> injnet.linearize(compiled).modes                          # natural frequencies at rest
 """
 
+import logging
+
 from . import components  # noqa: E402,F401,I001  (registers the component library)
 from .analysis.linear import LinearModel, Mode, linearize
 from .api import compile, load_circuit, simulate  # noqa: A004
@@ -25,3 +27,6 @@ __all__ = [
     "linearize", "load_circuit", "load_results", "simulate",
 ]
 __version__ = "0.1.0"
+
+# quiet unless the application asks: the CLI prints the "injnet" logger's lines on stderr
+logging.getLogger("injnet").addHandler(logging.NullHandler())

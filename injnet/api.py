@@ -25,12 +25,19 @@ _CACHE_SIZE = 8
 _COMPILED: OrderedDict[tuple, CompiledCircuit] = OrderedDict()
 
 
-def compile(circuit: Circuit | str | Path) -> CompiledCircuit:  # noqa: A001  (the verb users expect)
+def compile(circuit: Circuit | str | Path,  # noqa: A001  (the verb users expect)
+            compiled: bool | None = None) -> CompiledCircuit:
     """Compile a circuit (or a circuit file) once; ``.simulate(...)`` runs it for any values of
-    its late-bound parameters."""
+    its late-bound parameters.
+
+    ``compiled``: True turns the equations into machine code (a C compiler is needed; the
+    library is kept on disk, see ``injnet cache``), False keeps them in CasADi's virtual
+    machine, None (default) compiles models large enough to gain unless ``INJNET_COMPILE=0``.
+    The results are the same either way.
+    """
     if isinstance(circuit, (str, Path)):
         circuit = load_circuit(circuit)
-    return CompiledCircuit(circuit)
+    return CompiledCircuit(circuit, compiled=compiled)
 
 
 def parameter_declaration(circuit: Circuit, key: str, flag: str = "--set") -> Parameter:
@@ -52,27 +59,29 @@ def split_overrides(circuit: Circuit, overrides: Mapping[str, object],
     return converted
 
 
-def _compiled_for(circuit: Circuit) -> CompiledCircuit:
-    key = circuit.structure()
+def _compiled_for(circuit: Circuit, compiled: bool | None) -> CompiledCircuit:
+    key = (circuit.structure(), compiled)
     if key in _COMPILED:
         _COMPILED.move_to_end(key)
         return _COMPILED[key]
-    compiled = CompiledCircuit(circuit)
-    _COMPILED[key] = compiled
+    made = CompiledCircuit(circuit, compiled=compiled)
+    _COMPILED[key] = made
     if len(_COMPILED) > _CACHE_SIZE:
         _COMPILED.popitem(last=False)
-    return compiled
+    return made
 
 
 def simulate(circuit: Circuit | CompiledCircuit | Simulator | str | Path, t_end: object = None,
              dt: object = None, rtol: object = None,
-             overrides: Mapping[str, object] | None = None, max_step: object = None) -> Results:
+             overrides: Mapping[str, object] | None = None, max_step: object = None,
+             compiled: bool | None = None) -> Results:
     """Simulate a circuit (object, file path, or compiled circuit).
 
     ``overrides`` {"comp.param": value} change parameters without editing the file; times and
     values take SI numbers or unit strings. A circuit is compiled once per structure: new
     numbers for late-bound parameters go to the same integrators; a change of structure (an
     optional parameter left out, a time table, a structural parameter) compiles anew.
+    ``compiled`` as for ``compile`` (ignored for a circuit compiled already).
     """
     if isinstance(circuit, (str, Path)):
         circuit = load_circuit(circuit)
@@ -82,6 +91,6 @@ def simulate(circuit: Circuit | CompiledCircuit | Simulator | str | Path, t_end:
     if isinstance(circuit, Circuit):
         if overrides:
             circuit = circuit.with_overrides(overrides)
-        return _compiled_for(circuit).run(circuit, t_end, dt, rtol, max_step,
-                                          overrides=overrides)
+        return _compiled_for(circuit, compiled).run(circuit, t_end, dt, rtol, max_step,
+                                                    overrides=overrides)
     return circuit.simulate(t_end, dt, rtol, max_step, parameters=overrides)

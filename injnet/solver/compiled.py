@@ -4,7 +4,9 @@
     for p in ("80 MPa", "140 MPa"):
         compiled.simulate(parameters={"rail.p": p})
 
-The compiled object keeps the DAE, its integrators and the circuit it was made from. A run
+The compiled object keeps the DAE, its integrators and the circuit it was made from. Where a C
+compiler is present, the equations also become machine code, compiled once per model and kept
+on disk (``compiled=False`` keeps them in CasADi's virtual machine; see ``codegen``). A run
 with other parameter values rebuilds the components with them (so every check holds for the
 new values) and passes the numbers to the same integrators; a change that alters the
 equations (a time table, an optional parameter, a structural number such as a pipe's cells)
@@ -68,10 +70,10 @@ def check_run(t_end: float, dt: float | None, rtol: float, max_step: float,
 class CompiledCircuit:
     """The DAE of a circuit and the integrators built from it."""
 
-    def __init__(self, circuit: Circuit) -> None:
+    def __init__(self, circuit: Circuit, compiled: bool | None = None) -> None:
         self.circuit = circuit
         self.model: Model = compile_circuit(circuit)
-        self.simulator = Simulator(self.model)
+        self.simulator = Simulator(self.model, compiled=compiled)
         self._structure = circuit.structure()
 
     @property

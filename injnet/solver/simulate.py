@@ -1,10 +1,9 @@
 """Time integration with CasADi's IDAS: the only place in injnet that builds an integrator.
 
-Exact Jacobians come from the SX expressions. The integrator works on scaled variables,
-x / x_nominal and z / z_nominal, with every algebraic residual divided by the largest entry
-of its Jacobian row at the start: an injector mixes pressures of 1e8 Pa, masses of 1e-10 kg
-and lifts of 1e-5 m, and unscaled Newton matrices of such a system are too ill-conditioned
-to solve. One rtol then serves every variable (absolute tolerance rtol in scaled units).
+The integrators solve the scaled DAE of ``scaled`` (variables by their nominals, algebraic
+rows by their Jacobian at the start, the scales computed from each run's own parameters) with
+exact Jacobians, from machine code where a C compiler is present (``codegen``, kept on disk by
+``cache``) or in CasADi's virtual machine; both give the same numbers.
 Time tables and drive commands have corners; the integration restarts at each one (a
 breakpoint) instead of stepping across the kink, and every segment is integrated with the
 segment time ``t_seg`` (its middle) as a parameter, so that each input is one smooth piece
@@ -20,78 +19,78 @@ import io
 import math
 import re
 import time as _time
+from collections import OrderedDict
+from typing import Generic, TypeVar
 
 import casadi as ca
 import numpy as np
 
 from ..compiler.dae import Model
 from ..core.errors import SolverError
+from . import codegen
+from .evaluate import evaluate
 from .results import Results
+from .scaled import ScaledDae
 
 DEFAULT_POINTS = 500
 # sparse LU on the scaled system: twice as fast as CasADi's default QR on an injector
 LINEAR_SOLVER = "csparse"
 _RELAX_RATE = 2e4  # [1/s] artificial damping of the static initialisation
+#: integrators kept per model (one per segment grid and tolerance; a sweep of a drive time
+#: makes new grids at every point, so the oldest are dropped)
+INTEGRATORS_KEPT = 64
+STARTS_KEPT = 64  # static starts kept per model, by parameter values
 
 
-def _quiet(F: ca.Function, sink: io.StringIO, **inputs: object) -> dict:
+def _quiet(F: ca.Function, sink: io.StringIO, x0: np.ndarray, z0: np.ndarray, p: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray, dict]:
     """Call an integrator with SUNDIALS' and CasADi's own messages caught in ``sink`` (they
-    reach the user through the SolverError instead)."""
+    reach the user through the SolverError instead). Returns its states and algebraic unknowns
+    at the output times, one row per time, and its counters."""
     with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
-        return F(**inputs)
+        (xf, zf), stats = evaluate(F, [x0, z0, p], [0, 1])
+    return xf, zf, stats
 
 
 class Simulator:
-    """Integrators for one compiled model, built once per output grid and reused."""
+    """Integrators for one compiled model, built once per output grid and reused.
 
-    def __init__(self, model: Model) -> None:
+    ``compiled``: True builds the integrators from machine code (``codegen``), False from
+    CasADi's virtual machine, None (default) decides by ``INJNET_COMPILE`` and the size of
+    the model (``codegen.wanted``). Both give the same numbers; ``self.compiled`` says which
+    one runs.
+    """
+
+    def __init__(self, model: Model, compiled: bool | None = None) -> None:
         self.model = m = model
-        p0 = m.p_default
-        # IDAS needs a state: a purely algebraic circuit gets one that never moves
-        if m.x.numel():
-            x, ode, x0, nominal = m.x, m.ode, m.x0, m.x_nominal
-        else:
-            x, ode, x0, nominal = ca.SX.sym("static"), ca.SX(0), ca.SX(0), np.ones(1)
-        x0_default = np.array(ca.Function("x0", [m.p], [x0])(p0)).ravel()
-        z0_default = np.array(ca.Function("z0", [m.p], [m.z_guess])(p0)).ravel()
-        self._xn = np.where(nominal > 0, nominal, np.maximum(np.abs(x0_default), 1e-12))
-        self._zn = np.where(m.z_nominal > 0, m.z_nominal, np.maximum(np.abs(z0_default), 1e-12))
-        nx, nz = x.numel(), m.z.numel()
-        pp = ca.vertcat(m.p, m.t_seg)  # the integrator's parameters: p and the segment time
-        xt, zt = ca.SX.sym("xs", nx), ca.SX.sym("zs", nz)
-        scale_x, scale_z = ca.DM(self._xn), ca.DM(self._zn)
-
-        def scaled(expr: ca.SX) -> ca.SX:
-            return ca.substitute(expr, ca.vertcat(x, m.z), ca.vertcat(scale_x * xt, scale_z * zt))
-
-        alg = scaled(m.alg)
-        if nz:
-            # row equilibration: each residual divided by its largest Jacobian entry at start
-            jac = ca.Function("row_jacobian", [xt, zt, pp, m.t], [ca.jacobian(alg, ca.vertcat(xt, zt))])
-            rows = np.abs(np.array(jac(x0_default / self._xn, z0_default / self._zn,
-                                       np.append(p0, 0.0), 0.0)))
-            row_scale = np.max(np.where(np.isfinite(rows), rows, 0), axis=1)
-            alg = alg / ca.DM(np.where(row_scale > 0, row_scale, 1.0))
-        self._dae = {"x": xt, "z": zt, "p": pp, "t": m.t, "ode": scaled(ode) / scale_x,
-                     "alg": alg}
-        self._x0 = ca.Function("x0", [m.p], [x0 / scale_x])
-        self._z0 = ca.Function("z0", [m.p], [m.z_guess / scale_z])
-        self._y = ca.Function("y", [m.t, xt, zt, pp], [scaled(m.y)])
-        self._start_of_x = None if m.start_of_x is None else scaled(m.start_of_x) / scale_x
+        self.dae = dae = ScaledDae(model)
+        functions = {"residual": dae.residual, "jacobian": dae.jacobian, "outputs": dae.outputs}
+        built = None
+        if codegen.wanted(compiled, dae.residual.n_instructions()):
+            built = codegen.load(functions, dae.identity(), m.name)
+        self.compiled = built is not None
+        functions = built or functions
+        self._jacobian = functions["jacobian"]
+        self._outputs = functions["outputs"]
+        self._oracle = functions["residual"] if self.compiled else _wrapped(dae.residual)
         self._y_mapped: dict[int, ca.Function] = {}
-        self._cache: dict[tuple, ca.Function] = {}
+        self._cache: _Recent[tuple, ca.Function] = _Recent(INTEGRATORS_KEPT)
+        self._starts: _Recent[bytes, tuple[np.ndarray, np.ndarray]] = _Recent(STARTS_KEPT)
+        self._relax: ca.Function | None = None
 
     def _integrator(self, t0: float, grid: np.ndarray, rtol: float, max_step: float
                     ) -> ca.Function:
         key = (t0, tuple(grid), rtol, max_step)
-        if key not in self._cache:
+        found = self._cache.get(key)
+        if found is None:
             opts = {"reltol": rtol, "abstol": rtol, "max_num_steps": 200000,
                     "calc_ic": True, "disable_internal_warnings": True,
                     "linear_solver": LINEAR_SOLVER}
             if max_step > 0:
                 opts["max_step_size"] = max_step
-            self._cache[key] = ca.integrator("sim", "idas", self._dae, t0, list(grid), opts)
-        return self._cache[key]
+            found = ca.integrator("sim", "idas", self._oracle, t0, list(grid), opts)
+            self._cache.put(key, found)
+        return found
 
     def run(self, t_end: float, dt: float | None = None, rtol: float = 1e-6,
             parameters: dict[str, float] | None = None, max_step: float = 0.0,
@@ -103,19 +102,21 @@ class Simulator:
         """
         if not t_end > 0:
             raise SolverError(f"t_end must be > 0, got {t_end:g} s")
-        m = self.model
+        m, dae = self.model, self.dae
         p = m.parameter_values(parameters)
         n = DEFAULT_POINTS if not dt else max(1, math.ceil(t_end / dt - 1e-9))
         grid = np.linspace(0.0, t_end, n + 1)
         corners = [b for b in m.breakpoint_times(p) if 0 < b < t_end]
         edges = [0.0, *corners, t_end]
-        x = np.array(self._x0(p)).ravel()
-        z = np.array(self._z0(p)).ravel()
+        x0, z0 = dae.start(p)
+        scales = dae.scales(p, x0, z0, self._jacobian)
+        xn, zn, _ = scales
+        x, z = x0 / xn, z0 / zn
         if initialize == "static":
-            x, z = self._static_start(x, z, p)
+            x, z = self._static_start(x, z, dae.pack(p, 0.0, scales))
         tol = 1e-9 * t_end
-        times: list[float] = []
-        segment_times: list[float] = []
+        times: list[np.ndarray] = []
+        segment_times: list[np.ndarray] = []
         xs: list[np.ndarray] = []
         zs: list[np.ndarray] = []
         started = _time.perf_counter()
@@ -130,9 +131,10 @@ class Simulator:
                                        grid[on_grid][:1] if on_grid.any() else [np.nan]])
             F = self._integrator(t0, seg, rtol, max_step)
             said = io.StringIO()
-            pp = np.append(p, 0.5 * (t0 + t1))
+            t_seg = 0.5 * (t0 + t1)
+            pp = dae.pack(p, t_seg, scales)
             try:
-                out = _quiet(F, said, x0=x, z0=z, p=pp)
+                xf, zf, stats = _quiet(F, said, x, z, pp)
             except RuntimeError as err:
                 # retries of the segment at a tenth, then a hundredth of the tolerance: the
                 # corrector of a stiff, non-smooth system (contacts, valves closing) often
@@ -140,41 +142,39 @@ class Simulator:
                 for tighter in (rtol / 10, rtol / 100):
                     retry = self._integrator(t0, seg, tighter, max_step)
                     try:
-                        out = _quiet(retry, io.StringIO(), x0=x, z0=z, p=pp)
-                        F, retries = retry, retries + 1
+                        xf, zf, stats = _quiet(retry, io.StringIO(), x, z, pp)
+                        retries += 1
                         break
                     except RuntimeError:
                         continue
                 else:
-                    raise self._failure(F, err, said.getvalue(), t0, seg, x, z, pp, rtol,
-                                        max_step) from None
-            stats = F.stats()
+                    raise self._failure(err, said.getvalue(), t0, seg, x, z, pp, rtol, max_step,
+                                        xn) from None
             for key in counts:
-                counts[key] += stats.get(key, 0) if key != "njevals" else stats.get("n_call_jacF", 0)
-            xf, zf = np.array(out["xf"]), np.array(out["zf"])
+                counts[key] += stats.get("nlinsetups" if key == "njevals" else key, 0)
             keep = np.isfinite(reported)
-            times += list(reported[keep])
-            segment_times += [pp[-1]] * int(keep.sum())
-            xs += list(xf.T[keep])
-            zs += list(zf.T[keep])
-            x, z = xf[:, -1], zf[:, -1]
+            times.append(reported[keep])
+            segment_times.append(np.full(int(keep.sum()), t_seg))
+            xs.append(xf[keep])
+            zs.append(zf[keep])
+            x, z = xf[-1], zf[-1]
         wall = _time.perf_counter() - started
-        T = np.array(times)
-        X, Z = np.array(xs).T, np.array(zs).T
+        T = np.concatenate(times)
+        X, Z = np.vstack(xs) * xn, np.vstack(zs) * zn  # one row per output time
         N = len(T)
         if m.storage:
-            masses = X[m.storage] * self._xn[m.storage, None]
+            masses = X[:, m.storage].T
             if np.any(masses < 0):
                 row, col = np.unravel_index(int(np.argmin(masses)), masses.shape)
                 first = int(np.argmax(np.any(masses < 0, axis=0)))
                 raise SolverError(
                     f"the fluid of {m.x_names[m.storage[row]]} ran out at t = {T[first]:.6g} s "
                     "(its mass went negative: more is drawn from the volume than it holds)")
-        if N not in self._y_mapped:
-            self._y_mapped[N] = self._y.map(N)
-        Y = np.array(self._y_mapped[N](T.reshape(1, -1), X, Z if Z.size else np.zeros((0, N)),
-                                       np.vstack([np.tile(p.reshape(-1, 1), (1, N)),
-                                                  np.array(segment_times).reshape(1, -1)])))
+        if N not in self._y_mapped:  # the parameters are one column shared by every point
+            self._y_mapped[N] = self._outputs.map("y_map", "serial", N, [3], [])
+        (rows,), _ = evaluate(self._y_mapped[N], [T, X if m.x.numel() else np.zeros((N, 0)), Z,
+                                                  p, np.concatenate(segment_times)], [0])
+        Y = np.ascontiguousarray(rows.T)
         finite = np.isfinite(Y)
         if not finite.all():
             first = int(np.argmax(~finite.all(axis=0)))
@@ -184,67 +184,77 @@ class Simulator:
                               "laws; check the parameters)")
         columns = {name: Y[i] for i, name in enumerate(m.y_names)}
         units = dict(zip(m.y_names, m.y_units))
-        final = dict(zip(m.x_names, (x * self._xn).tolist()))
-        final |= dict(zip(m.z_names, (z * self._zn).tolist()))
-        return Results(T, columns, units, stats={"wall_time": wall, **counts, "retries": retries},
+        final = dict(zip(m.x_names, X[-1].tolist()))
+        final |= dict(zip(m.z_names, Z[-1].tolist()))
+        return Results(T, columns, units, stats={"wall_time": wall, **counts, "retries": retries,
+                                                 "compiled": float(self.compiled)},
                        final=final)
 
-    def _static_start(self, x: np.ndarray, z: np.ndarray, p: np.ndarray
+    def _static_start(self, x: np.ndarray, z: np.ndarray, q: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray]:
         """Positions of static equilibrium at t = 0, by dynamic relaxation (scaled states).
 
         The masses move under the forces at t = 0 with a strong artificial damping while every
         other state keeps its start value for the current positions (a chamber keeps its
         initial pressure as a piston settles into it); the inputs are frozen at t = 0. The end
-        state is the start of the simulation.
+        state is the start of the simulation; it is kept for the parameter values ``q``.
         """
-        m = self.model
-        if not m.mechanical or self._start_of_x is None:
+        m, dae = self.model, self.dae
+        if not m.mechanical or dae.start_of_x is None:
             return x, z
-        if "static" not in self._cache:
-            xs, t = self._dae["x"], ca.vertcat(m.t, m.t_seg)  # inputs frozen at t = 0
-            start = ca.substitute(self._start_of_x, t, ca.DM.zeros(2))
-            ode = ca.substitute(self._dae["ode"], t, ca.DM.zeros(2))
-            positions = sorted(i for i, _ in m.mechanical)
-            velocities = {j for _, j in m.mechanical}
-            moving = ca.vertcat(*[xs[i] for i in positions])
-            speeds = ca.vertcat(*[ode[i] for i in positions])
-            # other states keep their start value for the current positions, exactly
-            follow = ca.mtimes(ca.jacobian(start, moving), speeds)
-            rates = []
-            for i in range(xs.numel()):
-                if i in positions:
-                    rates.append(ode[i])
-                elif i in velocities:
-                    rates.append(ode[i] - _RELAX_RATE * xs[i])
-                else:
-                    rates.append(follow[i])
-            dae = {"x": xs, "z": self._dae["z"], "p": m.p, "ode": ca.vertcat(*rates),
-                   "alg": ca.substitute(self._dae["alg"], t, ca.DM.zeros(2))}
-            self._cache["static"] = ca.integrator(
-                "relax", "idas", dae, 0.0, [0.03],
-                {"reltol": 1e-8, "abstol": 1e-8, "max_num_steps": 20000,
-                 "disable_internal_warnings": True, "linear_solver": LINEAR_SOLVER})
+        known = self._starts.get(q.tobytes())
+        if known is not None:
+            return known[0].copy(), known[1].copy()
+        if self._relax is None:
+            self._relax = self._relaxation()
         try:
-            out = _quiet(self._cache["static"], io.StringIO(), x0=x, z0=z, p=p)
+            xf, zf, _ = _quiet(self._relax, io.StringIO(), x, z, q)
         except RuntimeError as err:
             code = re.search(r"IDA_[A-Z_]+", str(err))
             raise SolverError("static initialisation failed: the masses found no equilibrium at "
                               f"t = 0 ({code.group(0) if code else 'IDAS failed'}; are the "
                               "loads on some mass unbalanced or beyond its stops?)") from None
-        x_eq, z_eq = np.array(out["xf"]).ravel(), np.array(out["zf"]).ravel()
-        speeds = [abs(x_eq[j] * self._xn[j]) for _, j in m.mechanical]
+        x_eq, z_eq = xf[-1].copy(), zf[-1].copy()
+        x_scale = q[dae.np + 1:dae.np + 1 + dae.nx]
+        speeds = [abs(x_eq[j] * x_scale[j]) for _, j in m.mechanical]
         if max(speeds) > 1e-6:
             worst = m.x_names[m.mechanical[int(np.argmax(speeds))][1]]
             raise SolverError(f"static initialisation did not settle: {worst} still moves at "
                               f"{max(speeds):.3g} m/s (an unstable or unsupported mass?)")
         for _, j in m.mechanical:
             x_eq[j] = 0.0
+        self._starts.put(q.tobytes(), (x_eq.copy(), z_eq.copy()))
         return x_eq, z_eq
 
-    def _failure(self, F: ca.Function, err: RuntimeError, said: str, t0: float,
-                 seg: np.ndarray, x: np.ndarray, z: np.ndarray, p: np.ndarray, rtol: float,
-                 max_step: float) -> SolverError:
+    def _relaxation(self) -> ca.Function:
+        """The integrator of the static relaxation (``_static_start``), built once."""
+        m, dae = self.model, self.dae
+        xs, frozen = dae.x, ca.vertcat(m.t, m.t_seg)  # inputs frozen at t = 0
+        start = ca.substitute(dae.start_of_x, frozen, ca.DM.zeros(2))
+        ode = ca.substitute(dae.ode, frozen, ca.DM.zeros(2))
+        positions = sorted(i for i, _ in m.mechanical)
+        velocities = {j for _, j in m.mechanical}
+        moving = ca.vertcat(*[xs[i] for i in positions])
+        speeds = ca.vertcat(*[ode[i] for i in positions])
+        # other states keep their start value for the current positions, exactly
+        follow = ca.mtimes(ca.jacobian(start, moving), speeds)
+        rates = []
+        for i in range(xs.numel()):
+            if i in positions:
+                rates.append(ode[i])
+            elif i in velocities:
+                rates.append(ode[i] - _RELAX_RATE * xs[i])
+            else:
+                rates.append(follow[i])
+        relax = {"x": xs, "z": dae.z, "p": dae.p, "ode": ca.vertcat(*rates),
+                 "alg": ca.substitute(dae.alg, frozen, ca.DM.zeros(2))}
+        return ca.integrator("relax", "idas", relax, 0.0, [0.03],
+                             {"reltol": 1e-8, "abstol": 1e-8, "max_num_steps": 20000,
+                              "disable_internal_warnings": True, "linear_solver": LINEAR_SOLVER})
+
+    def _failure(self, err: RuntimeError, said: str, t0: float,
+                 seg: np.ndarray, x: np.ndarray, z: np.ndarray, q: np.ndarray, rtol: float,
+                 max_step: float, x_scale: np.ndarray) -> SolverError:
         """Say when the integrator stopped, why, and which states moved fastest just before."""
         text = str(err)
         reason = text.split("returned", 1)[-1].split(".")[0].strip(' "') if "returned" in text \
@@ -256,28 +266,63 @@ class Simulator:
             reason = f"{reason}: {detail}" if detail else reason
         else:
             try:
-                t_fail = float(F.stats().get("tcur", t0))
-            except RuntimeError:
+                t_fail = float(getattr(err, "stats", {}).get("tcur", t0))
+            except (TypeError, ValueError):
                 t_fail = t0
         good = seg[(seg < t_fail) & (seg > t0)]
         x_last, z_last, t_last = x, z, t0
         if len(good):
             try:
-                out = _quiet(self._integrator(t0, good, rtol, max_step), io.StringIO(),
-                             x0=x, z0=z, p=p)
-                x_last, z_last = np.array(out["xf"])[:, -1], np.array(out["zf"])[:, -1]
+                xf, zf, _ = _quiet(self._integrator(t0, good, rtol, max_step), io.StringIO(),
+                                   x, z, q)
+                x_last, z_last = xf[-1], zf[-1]
                 t_last = float(good[-1])
             except RuntimeError:
                 pass
         names = self.model.x_names
         culprits = ""
         if names:
-            d = self._dae
-            rhs = ca.Function("rhs", [d["t"], d["x"], d["z"], d["p"]], [d["ode"]])
-            rate = np.array(rhs(t_last, x_last, z_last, p)).ravel()  # scaled: per nominal
+            dae = self.dae
+            rhs = ca.Function("rhs", [dae.t, dae.x, dae.z, dae.p], [dae.ode])
+            rate = np.array(rhs(t_last, x_last, z_last, q)).ravel()  # scaled: per nominal
             bad = [i for i in range(len(names)) if not np.isfinite(x_last[i] + rate[i])]
             order = bad or list(np.argsort(-np.abs(rate))[:3])
             culprits = f"; fastest-changing states at t = {t_last:.6g} s: " + ", ".join(
-                f"{names[i]} = {x_last[i] * self._xn[i]:.4g} (d/dt {rate[i] * self._xn[i]:.3g})"
+                f"{names[i]} = {x_last[i] * x_scale[i]:.4g} (d/dt {rate[i] * x_scale[i]:.3g})"
                 for i in order)
         return SolverError(f"IDAS failed at t = {t_fail:.6g} s ({reason}){culprits}")
+
+
+def _wrapped(residual: ca.Function) -> ca.Function:
+    """The residual behind an MX call: the integrators built from it share its Jacobian (its
+    ``custom_jacobian``) instead of deriving their own, as they do from a compiled library."""
+    args = [ca.MX.sym(name, residual.sparsity_in(i)) for i, name in enumerate(residual.name_in())]
+    outputs = [ca.densify(value) for value in residual.call(args)]  # IDAS takes dense outputs
+    return ca.Function("dae", args, outputs, residual.name_in(), residual.name_out())
+
+
+K = TypeVar("K")
+V = TypeVar("V")
+
+
+class _Recent(Generic[K, V]):
+    """A dictionary that keeps only its ``size`` most recently used entries."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self._items: OrderedDict[K, V] = OrderedDict()
+
+    def get(self, key: K) -> V | None:
+        if key in self._items:
+            self._items.move_to_end(key)
+            return self._items[key]
+        return None
+
+    def put(self, key: K, value: V) -> None:
+        self._items[key] = value
+        self._items.move_to_end(key)
+        while len(self._items) > self.size:
+            self._items.popitem(last=False)
+
+    def __len__(self) -> int:
+        return len(self._items)

@@ -1,0 +1,140 @@
+"""A model's Functions as machine code: C from CasADi, compiled once, kept in ``cache``.
+
+What is compiled: the scaled residual, its Jacobian (the x and z blocks that IDAS's Newton
+matrix needs) and the output map (``scaled.ScaledDae``), each in its own translation unit so
+that the C compiler works on them in parallel, linked into one shared library and loaded as
+CasADi externals; every integrator of the model is built from them. The key of the library
+is a hash of the Functions (their serialized expression graphs), the CasADi version, the
+compiler and its flags, so any change of the equations compiles anew and nothing stale is
+ever loaded.
+
+The results are the same bits as in CasADi's virtual machine: the C code does the same IEEE
+operations in the same order, and fused multiply-adds, which would round differently, are
+switched off (``-ffp-contract=off``).
+
+Optimisation levels, measured on the solenoid injector (``benchmarks/bench_injector.py``):
+gcc -O1 makes the residual 1.4x faster than -O0 for 2x the compile time; -O2 adds nothing.
+The Jacobian, evaluated ~13x less often than the residual, and the output map, evaluated once
+per output point, stay at -O0 (``LEVELS``).
+
+No compiler (``CC`` names none, and there is no ``cc``, ``gcc`` or ``clang``), a failed compile,
+or compilation switched off (``compiled=False``, ``INJNET_COMPILE=0``, the CLI's ``--no-compile``):
+the model runs in CasADi's virtual machine, with one line saying so on the ``injnet`` logger.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import platform
+import shlex
+import shutil
+import subprocess
+import time
+from pathlib import Path
+
+import casadi as ca
+
+from . import cache
+
+log = logging.getLogger("injnet")
+
+FORMAT = "1"  # bumped when the layout of the libraries changes
+#: -O level of each unit; see the module docstring for the measurements behind them
+LEVELS = {"residual": 1, "jacobian": 0, "outputs": 0}
+FLAGS = ["-fPIC", "-ffp-contract=off", "-fno-math-errno"]
+#: below this many residual instructions the virtual machine is within a few percent of
+#: machine code (the integrator's own work dominates) and a compile does not pay
+MIN_INSTRUCTIONS = 1000
+COMPILE_TIMEOUT = 1800.0  # [s]
+
+
+class _CompileFailed(Exception):
+    pass
+
+
+def compiler() -> list[str] | None:
+    """The C compiler command: ``CC`` (words split as a shell does), else cc, gcc or clang."""
+    given = os.environ.get("CC")
+    if given:
+        words = shlex.split(given)
+        found = shutil.which(words[0]) if words else None
+        return [found, *words[1:]] if found else None
+    for name in ("cc", "gcc", "clang"):
+        found = shutil.which(name)
+        if found:
+            return [found]
+    return None
+
+
+def wanted(compiled: bool | None, instructions: int) -> bool:
+    """Whether to compile: ``compiled`` if given, else ``INJNET_COMPILE`` (0 or 1), else when
+    the residual is large enough to pay (``MIN_INSTRUCTIONS`` instructions)."""
+    if compiled is not None:
+        return compiled
+    setting = os.environ.get("INJNET_COMPILE", "").strip().lower()
+    if setting in ("0", "false", "no", "off"):
+        return False
+    return setting in ("1", "true", "yes", "on") or instructions >= MIN_INSTRUCTIONS
+
+
+def load(units: dict[str, ca.Function], identity: list[str | bytes], label: str
+         ) -> dict[str, ca.Function] | None:
+    """The Functions of ``units`` ({"residual": f, ...}) as externals from the cached library,
+    compiled first if it is not there; None (with one line on the log) when that fails.
+
+    ``identity`` is what the key hashes besides the CasADi version and the compiler: the
+    serialized Functions (cheaper than the generated C, and as exact).
+    """
+    command = compiler()
+    if command is None:
+        log.info("no C compiler found (set CC): %s runs in CasADi's virtual machine", label)
+        return None
+    stat = os.stat(command[0])
+    name = cache.key(FORMAT, ca.__version__, platform.machine(), " ".join(command),
+                     f"{stat.st_size}:{stat.st_mtime_ns}", " ".join(FLAGS), repr(sorted(LEVELS.items())),
+                     *identity)
+    path = cache.library(name)
+    try:
+        if not path.exists():
+            with cache.building(name) as work:
+                if work is not None:
+                    started = time.perf_counter()
+                    log.info("compiling %s to C (once; kept in %s) ...", label, cache.cache_dir())
+                    cache.install(_build(command, units, work), name)
+                    log.info("compiled %s in %.1f s", label, time.perf_counter() - started)
+        return {unit: ca.external(f.name(), str(path)) for unit, f in units.items()}
+    except (_CompileFailed, OSError, RuntimeError, TimeoutError) as err:
+        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        log.warning("compiling %s failed (%s): it runs in CasADi's virtual machine", label, first)
+        return None
+
+
+def _build(command: list[str], units: dict[str, ca.Function], work: Path) -> Path:
+    """Generate one C file per unit, compile them side by side, link; the library's path."""
+    jobs = []
+    for unit, function in units.items():
+        source = f"injnet_{unit}"  # also the prefix of the file's private helpers
+        generator = ca.CodeGenerator(f"{source}.c")
+        generator.add(function)
+        generator.generate(str(work) + os.sep)
+        jobs.append(subprocess.Popen(
+            [*command, f"-O{LEVELS[unit]}", *FLAGS, "-c", f"{source}.c", "-o", f"{source}.o"],
+            cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))
+    failures = []
+    for job in jobs:
+        try:
+            said, _ = job.communicate(timeout=COMPILE_TIMEOUT)
+        except subprocess.TimeoutExpired:
+            job.kill()
+            said = f"no result after {COMPILE_TIMEOUT:.0f} s"
+        if job.returncode:
+            failures.append(said.strip() or f"exit code {job.returncode}")
+    if failures:
+        raise _CompileFailed(failures[0])
+    built = work / f"model{cache.SUFFIX}"
+    link = subprocess.run([*command, "-shared", *[f"injnet_{u}.o" for u in units], "-o", built.name],
+                          cwd=work, capture_output=True, text=True, timeout=COMPILE_TIMEOUT)
+    if link.returncode:
+        raise _CompileFailed((link.stderr or link.stdout).strip() or "the link failed")
+    return built

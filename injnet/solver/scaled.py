@@ -1,0 +1,120 @@
+"""The DAE as IDAS solves it: scaled variables and rows, as CasADi Functions.
+
+An injector mixes pressures of 1e8 Pa, masses of 1e-10 kg and lifts of 1e-5 m, and unscaled
+Newton matrices of such a system are too ill-conditioned to solve. IDAS therefore works on
+x / x_scale and z / z_scale, with every algebraic residual divided by the largest entry of its
+Jacobian row at the start; one rtol then serves every variable (absolute tolerance rtol in
+scaled units). The scales are *inputs* of the Functions, computed from each run's own
+parameter values (``scales``): a run's numbers never depend on which run came before it in
+the process, or on the values the model was compiled with.
+
+The Functions, the set that ``codegen`` turns into C:
+
+- ``residual`` ``dae(t, x, z, p, u) -> (ode, alg, quad, zero)``: what IDAS integrates, with
+  ``p = [parameters; t_seg; x_scale; z_scale; row_scale]`` (``pack``); marked
+  differentiable in x and z only, so that its Jacobian holds exactly the blocks IDAS's Newton
+  matrix needs (no sensitivities are computed);
+- ``jacobian`` ``jac_dae``: that Jacobian (the name under which CasADi looks it up in a
+  compiled library);
+- ``outputs`` ``y(t, x, z, parameters, t_seg)``: every result column, in unscaled variables.
+
+All three are built with common subexpressions merged (``cse``), which changes no number.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ..compiler.dae import Model
+from .evaluate import evaluate
+
+RESIDUAL_IN = ["t", "x", "z", "p", "u"]
+RESIDUAL_OUT = ["ode", "alg", "quad", "zero"]
+
+
+class ScaledDae:
+    """The scaled DAE of a model and the Functions the integrators are built from."""
+
+    def __init__(self, model: Model) -> None:
+        m = model
+        # IDAS needs a state: a purely algebraic circuit gets one that never moves
+        if m.x.numel():
+            x, ode, x0, self.x_nominal = m.x, m.ode, m.x0, m.x_nominal
+            start_of_x = m.start_of_x
+        else:
+            x, ode, x0, self.x_nominal = ca.SX.sym("static"), ca.SX(0), ca.SX(0), np.ones(1)
+            start_of_x = None
+        self.z_nominal = m.z_nominal
+        self.nx, self.nz, self.np = x.numel(), m.z.numel(), m.p.numel()
+        self.t = m.t
+        self.x = ca.SX.sym("xs", self.nx)
+        self.z = ca.SX.sym("zs", self.nz)
+        x_scale, z_scale = ca.SX.sym("x_scale", self.nx), ca.SX.sym("z_scale", self.nz)
+        row_scale = ca.SX.sym("row_scale", self.nz)
+        self.p = ca.vertcat(m.p, m.t_seg, x_scale, z_scale, row_scale)
+        unscaled = ca.vertcat(x_scale * self.x, z_scale * self.z)
+
+        def scaled(expr: ca.SX) -> ca.SX:
+            return ca.substitute(expr, ca.vertcat(x, m.z), unscaled)
+
+        #: the scaled equations as expressions (for the static start and failure reports)
+        self.ode = ca.densify(scaled(ode) / x_scale)
+        self.alg = ca.densify(scaled(m.alg) / row_scale)
+        self.start_of_x = None if start_of_x is None else scaled(start_of_x) / x_scale
+        u = ca.SX.sym("u", 0)
+        plain = ca.Function("dae", [m.t, self.x, self.z, self.p, u],
+                            [self.ode, self.alg, ca.SX(0, 1), ca.SX(0, 1)],
+                            RESIDUAL_IN, RESIDUAL_OUT,
+                            {"cse": True, "is_diff_in": [False, True, True, False, False]})
+        self._plain = plain
+        self.jacobian = plain.jacobian()
+        # where the algebraic rows sit in the Jacobian's outputs (for the row scales)
+        names = self.jacobian.name_out()
+        self._alg_blocks = [names.index("jac_alg_x"), names.index("jac_alg_z")]
+        self._alg_rows = [np.array(self.jacobian.sparsity_out(i).get_triplet()[0], dtype=int)
+                          for i in self._alg_blocks]
+        # the same algorithm again, told to take that Jacobian (as a compiled library does)
+        # instead of deriving new Jacobian code for every integrator built from it
+        inputs = plain.sx_in()
+        self.residual = ca.Function("dae", inputs, plain.call(inputs), RESIDUAL_IN, RESIDUAL_OUT,
+                                    {"is_diff_in": [False, True, True, False, False],
+                                     "custom_jacobian": self.jacobian, "jac_penalty": 0})
+        self.outputs = ca.Function("y", [m.t, m.x, m.z, m.p, m.t_seg], [m.y], {"cse": True})
+        self._start = ca.Function("start", [m.p], [x0, m.z_guess])
+
+    def identity(self) -> list[str]:
+        """The residual and the output map, serialized: what a compiled library is made of
+        (the Jacobian follows from the residual)."""
+        return [self._plain.serialize(), self.outputs.serialize()]
+
+    def start(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Unscaled initial states and algebraic guesses for parameter values ``p``."""
+        (x0, z0), _ = evaluate(self._start, [p], [0, 1])
+        return x0[0], z0[0]
+
+    def scales(self, p: np.ndarray, x0: np.ndarray, z0: np.ndarray, jacobian: ca.Function
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """x_scale, z_scale and row_scale of a run with parameter values ``p`` that starts at
+        ``x0``, ``z0`` (unscaled, from ``start``).
+
+        A variable's scale is its declared nominal, or the magnitude of its start value where
+        the nominal is 0; a row's scale is the largest entry of its row of the Jacobian in
+        scaled variables at the start (t = 0), taken with ``jacobian`` (the residual's, compiled
+        or not: both give the same bits).
+        """
+        xn = np.where(self.x_nominal > 0, self.x_nominal, np.maximum(np.abs(x0), 1e-12))
+        zn = np.where(self.z_nominal > 0, self.z_nominal, np.maximum(np.abs(z0), 1e-12))
+        if not self.nz:
+            return xn, zn, np.ones(0)
+        q = np.concatenate([p, [0.0], xn, zn, np.ones(self.nz)])
+        blocks, _ = evaluate(jacobian, [0.0, x0 / xn, z0 / zn, q], self._alg_blocks)
+        row_scale = np.zeros(self.nz)
+        for rows, values in zip(self._alg_rows, blocks):
+            entries = np.abs(values.reshape(-1))  # nonzeros in CasADi order
+            np.maximum.at(row_scale, rows, np.where(np.isfinite(entries), entries, 0))
+        return xn, zn, np.where(row_scale > 0, row_scale, 1.0)
+
+    def pack(self, p: np.ndarray, t_seg: float, scales: tuple[np.ndarray, ...]) -> np.ndarray:
+        """The integrator's parameter vector: [p; t_seg; x_scale; z_scale; row_scale]."""
+        return np.concatenate([p, [t_seg], *scales])
