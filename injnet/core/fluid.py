@@ -19,12 +19,9 @@ from .errors import CircuitError, suggest
 _FLUIDS: dict[str, type[Fluid]] = {}
 
 
-def _positive(value: ca.SX, floor: float) -> ca.SX:
-    """(value + sqrt(value^2 + floor^2)) / 2: value where it is positive, a small positive
-    number where it is not; written without cancellation for negative values."""
-    root = ca.sqrt(value**2 + floor**2)
-    return ca.if_else(value > 0, 0.5 * (ca.fmax(value, 0) + root),
-                      0.5 * floor**2 / (root - ca.fmin(value, 0)))
+# Floors of the state equation's logarithm: far below any real volume or fluid mass.
+_VOLUME_FLOOR = 1e-18  # [m^3]
+_MASS_FLOOR = 1e-15  # [kg]
 
 
 class Fluid:
@@ -104,10 +101,11 @@ class Fluid:
     def storage_residual(self, mass: ca.SX, volume: ca.SX, p: ca.SX) -> ca.SX:
         """The state equation of a volume as a pressure-like residual,
         E(p) ln(m / (V rho(p))) ~ p(m, V) - p, so that its derivative in p is about -1."""
-        # a solver iterate may try a negative volume or mass; the smooth floors (1e-18 m^3,
-        # 1e-15 kg, far below any real volume) keep the logarithm defined
-        volume, mass = _positive(volume, 1e-18), _positive(mass, 1e-15)
-        return self.E(p) * (ca.log(mass / volume) - self.log_rho_storage(p))
+        # a Newton iterate may try a negative volume or mass: the floors keep the logarithm
+        # defined. Plain maxima (one instruction each): no state of a run comes near them, and
+        # a smooth floor took 18 instructions, more than the rest of a pipe cell's equation
+        ratio = ca.fmax(mass, _MASS_FLOOR) / ca.fmax(volume, _VOLUME_FLOOR)
+        return self.E(p) * (ca.log(ratio) - self.log_rho_storage(p))
 
     def p_from_rho(self, rho: ca.SX) -> ca.SX | None:
         """Pressure from density when the state equation inverts in closed form, else None."""
