@@ -9,7 +9,9 @@ finishes its work (files are written) and exits 0.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
+import logging
 import os
 import sys
 from collections.abc import Sequence
@@ -275,6 +277,21 @@ def _failures(rows: list[dict], out: str) -> int:
     return 1 if failed else 0
 
 
+def _cmd_cache(args: argparse.Namespace) -> int:
+    from ..solver import cache
+
+    if args.clear:
+        count, size = cache.clear()
+        print(f"removed {count} compiled model{'s' if count != 1 else ''} "
+              f"({size / 1e6:.1f} MB) from {cache.cache_dir()}")
+        return 0
+    entries = cache.entries()
+    size = sum(path.stat().st_size for path in entries)
+    print(f"{cache.cache_dir()}: {len(entries)} compiled model{'s' if len(entries) != 1 else ''}, "
+          f"{size / 1e6:.1f} MB (INJNET_CACHE moves it; injnet cache --clear empties it)")
+    return 0
+
+
 def _unit_suffix(unit: str) -> str:
     return "" if unit in ("", "1") else f" {unit}"
 
@@ -485,6 +502,12 @@ def _add_run_options(parser: argparse.ArgumentParser, csv_suffix: str, figure: s
                         help="run on a Dask cluster: a scheduler's address, or 'local' for a "
                              "LocalCluster (needs pip install 'injnet[cluster]')")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_no_compile(parser)
+
+
+def _add_no_compile(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--no-compile", action="store_true",
+                        help="keep the equations in CasADi's virtual machine (no C compiler)")
 
 
 _FILE_HELP = "circuit YAML file, or a shipped model's name (injnet models)"
@@ -534,6 +557,7 @@ def build_parser() -> argparse.ArgumentParser:
                           "(default: the file's report: plot: columns, or the injector sheet)")
     sim.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
                      help="override a parameter, e.g. --set rail.p=100MPa (repeatable)")
+    _add_no_compile(sim)
     sim.set_defaults(run=_cmd_simulate)
     plt = sub.add_parser("plot", help="plot columns of a results file",
                          description="Draw chosen columns of a results file (.csv or .parquet) "
@@ -624,6 +648,11 @@ def build_parser() -> argparse.ArgumentParser:
                           description="Print the parameters, ports and variables of a type.")
     desc.add_argument("type", help="component type or fluid model, e.g. orifice")
     desc.set_defaults(run=_cmd_describe)
+    cch = sub.add_parser("cache", help="the compiled models kept on disk",
+                         description="Show or clear the cache of compiled models (machine "
+                                     "code of a model's equations, made once per model).")
+    cch.add_argument("--clear", action="store_true", help="remove every compiled model")
+    cch.set_defaults(run=_cmd_cache)
     return parser
 
 
@@ -662,6 +691,36 @@ class _Reader(io.TextIOBase):
         return self._stream.isatty()
 
 
+class _Notes(logging.Handler):
+    """The library's notes (compiling a model, no compiler found) as lines on stderr."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        print(record.getMessage(), file=sys.stderr)
+
+
+@contextlib.contextmanager
+def _library_notes(args: argparse.Namespace):
+    """While a command runs: the library's notes on stderr, and --no-compile as
+    INJNET_COMPILE=0 (read by every model compiled, in a study's workers too)."""
+    notes, logger = _Notes(logging.INFO), logging.getLogger("injnet")
+    level, setting = logger.level, os.environ.get("INJNET_COMPILE")
+    logger.addHandler(notes)
+    logger.setLevel(logging.INFO)
+    if getattr(args, "no_compile", False):
+        os.environ["INJNET_COMPILE"] = "0"
+        print("not compiled (--no-compile): the equations run in CasADi's virtual machine",
+              file=sys.stderr)
+    try:
+        yield
+    finally:
+        logger.removeHandler(notes)
+        logger.setLevel(level)
+        if setting is None:
+            os.environ.pop("INJNET_COMPILE", None)
+        else:
+            os.environ["INJNET_COMPILE"] = setting
+
+
 def _terminated(signum, frame) -> None:
     raise KeyboardInterrupt  # SIGTERM ends a run as Ctrl-C does: workers ended, rows kept
 
@@ -681,7 +740,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             # numerical warnings of a failing run come before its one error line otherwise
             warnings.simplefilter("ignore", RuntimeWarning)
             args = build_parser().parse_args(argv)
-            code = args.run(args)
+            with _library_notes(args):
+                code = args.run(args)
         reader.flush()
         return code
     except InjnetError as err:
