@@ -12,10 +12,14 @@ The results are the same bits as in CasADi's virtual machine: the C code does th
 operations in the same order, and fused multiply-adds, which would round differently, are
 switched off (``-ffp-contract=off``).
 
-Optimisation levels, measured on the solenoid injector (``benchmarks/bench_injector.py``):
-gcc -O1 makes the residual 1.4x faster than -O0 for 2x the compile time; -O2 adds nothing.
-The Jacobian, evaluated ~13x less often than the residual, and the output map, evaluated once
-per output point, stay at -O0 (``LEVELS``).
+Optimisation levels (``LEVELS``), measured with gcc 12 on this project's models: -O1 makes the
+solenoid injector's residual 1.4x faster than -O0 (-O2 adds nothing), but gcc's dominator
+optimisations and jump threading grow superlinearly on CasADi's long straight-line code
+(every input read is a branch): the residual of a 400-cell pipe took 119 s at -O1 and takes
+13 s without those two passes, evaluating as fast. The Jacobian, evaluated ~13x less often than
+the residual, and the output map, evaluated once per output point, stay at -O0, where gcc's
+time grows linearly (the Jacobian at -O1 would add 6 s to the injector's compile to save a few
+hundredths of a second an event).
 
 No compiler (``CC`` names none, and there is no ``cc``, ``gcc`` or ``clang``), a failed compile,
 or compilation switched off (``compiled=False``, ``INJNET_COMPILE=0``, the CLI's ``--no-compile``):
@@ -31,6 +35,7 @@ import shlex
 import shutil
 import subprocess
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
@@ -40,8 +45,9 @@ from . import cache
 log = logging.getLogger("injnet")
 
 FORMAT = "1"  # bumped when the layout of the libraries changes
-#: -O level of each unit; see the module docstring for the measurements behind them
-LEVELS = {"residual": 1, "jacobian": 0, "outputs": 0}
+#: optimisation of each unit; see the module docstring for the measurements behind them
+LEVELS = {"residual": ["-O1", "-fno-tree-dominator-opts", "-fno-thread-jumps"],
+          "jacobian": ["-O0"], "outputs": ["-O0"]}
 FLAGS = ["-fPIC", "-ffp-contract=off", "-fno-math-errno"]
 #: below this many residual instructions the virtual machine is within a few percent of
 #: machine code (the integrator's own work dominates) and a compile does not pay
@@ -78,10 +84,11 @@ def wanted(compiled: bool | None, instructions: int) -> bool:
     return setting in ("1", "true", "yes", "on") or instructions >= MIN_INSTRUCTIONS
 
 
-def load(units: dict[str, ca.Function], identity: list[str | bytes], label: str
-         ) -> dict[str, ca.Function] | None:
-    """The Functions of ``units`` ({"residual": f, ...}) as externals from the cached library,
-    compiled first if it is not there; None (with one line on the log) when that fails.
+def load(names: dict[str, str], make: Callable[[], dict[str, ca.Function]],
+         identity: list[str | bytes], label: str) -> dict[str, ca.Function] | None:
+    """The Functions ``names`` ({"residual": "dae", ...}: unit and Function name) as externals
+    from the cached library, compiled from ``make()`` (the Functions by unit, built only when
+    the library is not there yet); None, with one line on the log, when that fails.
 
     ``identity`` is what the key hashes besides the CasADi version and the compiler: the
     serialized Functions (cheaper than the generated C, and as exact).
@@ -101,9 +108,9 @@ def load(units: dict[str, ca.Function], identity: list[str | bytes], label: str
                 if work is not None:
                     started = time.perf_counter()
                     log.info("compiling %s to C (once; kept in %s) ...", label, cache.cache_dir())
-                    cache.install(_build(command, units, work), name)
+                    cache.install(_build(command, make(), work), name)
                     log.info("compiled %s in %.1f s", label, time.perf_counter() - started)
-        return {unit: ca.external(f.name(), str(path)) for unit, f in units.items()}
+        return {unit: ca.external(function, str(path)) for unit, function in names.items()}
     except (_CompileFailed, OSError, RuntimeError, TimeoutError) as err:
         first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
         log.warning("compiling %s failed (%s): it runs in CasADi's virtual machine", label, first)
@@ -119,7 +126,7 @@ def _build(command: list[str], units: dict[str, ca.Function], work: Path) -> Pat
         generator.add(function)
         generator.generate(str(work) + os.sep)
         jobs.append(subprocess.Popen(
-            [*command, f"-O{LEVELS[unit]}", *FLAGS, "-c", f"{source}.c", "-o", f"{source}.o"],
+            [*command, *LEVELS[unit], *FLAGS, "-c", f"{source}.c", "-o", f"{source}.o"],
             cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))
     failures = []
     for job in jobs:

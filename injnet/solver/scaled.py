@@ -23,6 +23,8 @@ All three are built with common subexpressions merged (``cse``), which changes n
 
 from __future__ import annotations
 
+import functools
+
 import casadi as ca
 import numpy as np
 
@@ -67,26 +69,30 @@ class ScaledDae:
                             [self.ode, self.alg, ca.SX(0, 1), ca.SX(0, 1)],
                             RESIDUAL_IN, RESIDUAL_OUT,
                             {"cse": True, "is_diff_in": [False, True, True, False, False]})
-        self._plain = plain
-        self.jacobian = plain.jacobian()
-        # where the algebraic rows sit in the Jacobian's outputs (for the row scales)
-        names = self.jacobian.name_out()
-        self._alg_blocks = [names.index("jac_alg_x"), names.index("jac_alg_z")]
-        self._alg_rows = [np.array(self.jacobian.sparsity_out(i).get_triplet()[0], dtype=int)
-                          for i in self._alg_blocks]
-        # the same algorithm again, told to take that Jacobian (as a compiled library does)
-        # instead of deriving new Jacobian code for every integrator built from it
-        inputs = plain.sx_in()
-        self.residual = ca.Function("dae", inputs, plain.call(inputs), RESIDUAL_IN, RESIDUAL_OUT,
-                                    {"is_diff_in": [False, True, True, False, False],
-                                     "custom_jacobian": self.jacobian, "jac_penalty": 0})
+        #: the residual as compiled (``codegen``); ``residual`` is the same for the VM
+        self.residual_code = plain
         self.outputs = ca.Function("y", [m.t, m.x, m.z, m.p, m.t_seg], [m.y], {"cse": True})
         self._start = ca.Function("start", [m.p], [x0, m.z_guess])
+
+    @functools.cached_property
+    def jacobian(self) -> ca.Function:
+        """The residual's Jacobian (x and z blocks), ``jac_dae``."""
+        return self.residual_code.jacobian()
+
+    @functools.cached_property
+    def residual(self) -> ca.Function:
+        """The residual for CasADi's VM: the same algorithm, told to take ``jacobian`` (as a
+        compiled library does) instead of deriving new Jacobian code for every integrator."""
+        plain = self.residual_code
+        inputs = plain.sx_in()
+        return ca.Function("dae", inputs, plain.call(inputs), RESIDUAL_IN, RESIDUAL_OUT,
+                           {"is_diff_in": [False, True, True, False, False],
+                            "custom_jacobian": self.jacobian, "jac_penalty": 0})
 
     def identity(self) -> list[str]:
         """The residual and the output map, serialized: what a compiled library is made of
         (the Jacobian follows from the residual)."""
-        return [self._plain.serialize(), self.outputs.serialize()]
+        return [self.residual_code.serialize(), self.outputs.serialize()]
 
     def start(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Unscaled initial states and algebraic guesses for parameter values ``p``."""
@@ -108,9 +114,12 @@ class ScaledDae:
         if not self.nz:
             return xn, zn, np.ones(0)
         q = np.concatenate([p, [0.0], xn, zn, np.ones(self.nz)])
-        blocks, _ = evaluate(jacobian, [0.0, x0 / xn, z0 / zn, q], self._alg_blocks)
+        names = jacobian.name_out()
+        wanted = [names.index("jac_alg_x"), names.index("jac_alg_z")]
+        blocks, _ = evaluate(jacobian, [0.0, x0 / xn, z0 / zn, q], wanted)
         row_scale = np.zeros(self.nz)
-        for rows, values in zip(self._alg_rows, blocks):
+        for i, values in zip(wanted, blocks):
+            rows = jacobian.sparsity_out(i).get_triplet()[0]
             entries = np.abs(values.reshape(-1))  # nonzeros in CasADi order
             np.maximum.at(row_scale, rows, np.where(np.isfinite(entries), entries, 0))
         return xn, zn, np.where(row_scale > 0, row_scale, 1.0)

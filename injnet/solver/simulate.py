@@ -64,15 +64,19 @@ class Simulator:
     def __init__(self, model: Model, compiled: bool | None = None) -> None:
         self.model = m = model
         self.dae = dae = ScaledDae(model)
-        functions = {"residual": dae.residual, "jacobian": dae.jacobian, "outputs": dae.outputs}
         built = None
-        if codegen.wanted(compiled, dae.residual.n_instructions()):
-            built = codegen.load(functions, dae.identity(), m.name)
+        if codegen.wanted(compiled, dae.residual_code.n_instructions()):
+            built = codegen.load(
+                {"residual": "dae", "jacobian": "jac_dae", "outputs": "y"},
+                lambda: {"residual": dae.residual_code, "jacobian": dae.jacobian,
+                         "outputs": dae.outputs}, dae.identity(), m.name)
         self.compiled = built is not None
-        functions = built or functions
-        self._jacobian = functions["jacobian"]
-        self._outputs = functions["outputs"]
-        self._oracle = functions["residual"] if self.compiled else _wrapped(dae.residual)
+        if built is not None:
+            self._jacobian, self._outputs, self._oracle = (
+                built["jacobian"], built["outputs"], built["residual"])
+        else:
+            self._jacobian, self._outputs = dae.jacobian, dae.outputs
+            self._oracle = _wrapped(dae.residual)
         self._y_mapped: dict[int, ca.Function] = {}
         self._cache: _Recent[tuple, ca.Function] = _Recent(INTEGRATORS_KEPT)
         self._starts: _Recent[bytes, tuple[np.ndarray, np.ndarray]] = _Recent(STARTS_KEPT)
