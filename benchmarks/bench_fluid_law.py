@@ -93,12 +93,14 @@ def storage_residuals(n: int) -> ca.Function:
 
 def injector_residual() -> tuple[ca.Function, list]:
     circuit = injnet.load_circuit(MODEL)
-    simulator = injnet.Simulator(injnet.compile_circuit(circuit))
-    dae = simulator._dae
+    simulator = injnet.Simulator(injnet.compile_circuit(circuit), compiled=False)
+    dae = simulator.dae  # the scaled DAE the integrator solves
     p = simulator.model.parameter_values(None)
-    x0, z0 = np.array(simulator._x0(p)).ravel(), np.array(simulator._z0(p)).ravel()
-    F = ca.Function("dae", [dae["x"], dae["z"], dae["p"], dae["t"]], [dae["ode"], dae["alg"]])
-    return F, [x0, z0, np.append(p, 0.0), 0.0]  # parameters and the segment time
+    x0, z0 = dae.start(p)
+    scales = dae.scales(p, x0, z0, dae.jacobian)
+    F = ca.Function("dae", [dae.x, dae.z, dae.p, dae.t], [dae.ode, dae.alg])
+    # scaled start, and the parameters with the segment time and the scales
+    return F, [x0 / scales[0], z0 / scales[1], dae.pack(p, 0.0, scales), 0.0]
 
 
 class Batch:
