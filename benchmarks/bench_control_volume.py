@@ -86,7 +86,7 @@ def main() -> None:
     t_load = median_time(lambda: injnet.compile_circuit(injnet.load_circuit(MODEL)))
 
     def first_simulate():
-        injnet.api._SIMULATORS.clear()  # no compiled model kept: compile + build + run
+        injnet.api._COMPILED.clear()  # no compiled model kept: compile + build + run
         injnet.simulate(circuit)
 
     t_first = median_time(first_simulate)
