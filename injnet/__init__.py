@@ -8,7 +8,7 @@
     >>> injnet.linearize(compiled).modes                          # natural frequencies at rest
 """
 
-import logging
+import logging  # noqa: I001  (the package imports below keep their order: components first)
 
 from . import components  # noqa: E402,F401,I001  (registers the component library)
 from .analysis.linear import LinearModel, Mode, linearize

@@ -111,10 +111,18 @@ def load(names: dict[str, str], make: Callable[[], dict[str, ca.Function]],
                     cache.install(_build(command, make(), work), name)
                     log.info("compiled %s in %.1f s", label, time.perf_counter() - started)
         return {unit: ca.external(function, str(path)) for unit, function in names.items()}
-    except (_CompileFailed, OSError, RuntimeError, TimeoutError) as err:
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        log.warning("compiling %s failed (%s): it runs in CasADi's virtual machine", label, first)
-        return None
+    except _CompileFailed as err:
+        log.warning("compiling %s failed (%s): it runs in CasADi's virtual machine", label,
+                    _first_line(err))
+    except (OSError, RuntimeError, TimeoutError) as err:  # an unwritable cache, a bad library
+        log.warning("the compiled %s cannot be used (%s): it runs in CasADi's virtual machine",
+                    label, _first_line(err))
+    return None
+
+
+def _first_line(err: Exception) -> str:
+    text = str(err).strip()
+    return text.splitlines()[0] if text else type(err).__name__
 
 
 def _build(command: list[str], units: dict[str, ca.Function], work: Path) -> Path:

@@ -10,7 +10,8 @@ the process, or on the values the model was compiled with.
 
 The Functions, the set that ``codegen`` turns into C:
 
-- ``residual`` ``dae(t, x, z, p, u) -> (ode, alg, quad, zero)``: what IDAS integrates, with
+- ``residual_code`` ``dae(t, x, z, p, u) -> (ode, alg, quad, zero)`` (``residual`` is the same
+  algorithm for CasADi's VM): what IDAS integrates, with
   ``p = [parameters; t_seg; x_scale; z_scale; row_scale]`` (``pack``); marked
   differentiable in x and z only, so that its Jacobian holds exactly the blocks IDAS's Newton
   matrix needs (no sensitivities are computed);
@@ -18,7 +19,8 @@ The Functions, the set that ``codegen`` turns into C:
   compiled library);
 - ``outputs`` ``y(t, x, z, parameters, t_seg)``: every result column, in unscaled variables.
 
-All three are built with common subexpressions merged (``cse``), which changes no number.
+The residual and the outputs are built with common subexpressions merged (``cse``), which
+changes no number.
 """
 
 from __future__ import annotations
