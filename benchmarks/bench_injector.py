@@ -20,6 +20,7 @@ Run: python benchmarks/bench_injector.py [--no-map]
 from __future__ import annotations
 
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -31,20 +32,23 @@ import injnet
 from injnet.analysis.sweep import sweep
 
 MODEL = Path(__file__).resolve().parents[1] / "models" / "solenoid_injector.yaml"
-ONE_EVENT = ("import resource, time; t = time.perf_counter(); import injnet; "
-             f"r = injnet.simulate({str(MODEL)!r}); "
-             "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+ONE_EVENT = ("import resource as r, time; t = time.perf_counter(); import injnet; "
+             f"injnet.simulate({str(MODEL)!r}); s, c = r.getrusage(r.RUSAGE_SELF), "
+             "r.getrusage(r.RUSAGE_CHILDREN); print(time.perf_counter() - t, s.ru_utime + "
+             "s.ru_stime + c.ru_utime + c.ru_stime, s.ru_maxrss)")
 
 
-def process(env: dict[str, str], repeat: int = 3) -> tuple[float, float]:
-    """Median wall seconds and peak resident MB of a fresh process running one event."""
-    walls, peaks = [], []
+def process(env: dict[str, str], repeat: int = 3) -> tuple[float, float, float]:
+    """Median wall and CPU seconds (the compiler's included) and the peak resident MB of a
+    fresh process that runs one event."""
+    walls, cpus, peaks = [], [], []
     for _ in range(repeat):
         out = subprocess.run([sys.executable, "-c", ONE_EVENT], env={**os.environ, **env},
                              capture_output=True, text=True, check=True).stdout.split()
         walls.append(float(out[0]))
-        peaks.append(float(out[1]) / 1024)
-    return statistics.median(walls), max(peaks)
+        cpus.append(float(out[1]))
+        peaks.append(float(out[2]) / 1024)
+    return statistics.median(walls), statistics.median(cpus), max(peaks)
 
 
 def main() -> None:
@@ -76,36 +80,36 @@ def main() -> None:
                              initialize="static")
 
     first = {"compiled": event(compiled), "VM": event(vm)}
-    samples: dict[str, list[float]] = {"compiled": [], "VM": []}
+    samples: dict[str, list[tuple[float, float]]] = {"compiled": [], "VM": []}
     for _ in range(5):
         for label, simulator in (("compiled", compiled), ("VM", vm)):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             res = event(simulator)
-            samples[label].append(time.perf_counter() - t0)
+            samples[label].append((time.perf_counter() - t0, time.process_time() - c0))
             assert res["inj.nozzle.holes.m"][-1] == first[label]["inj.nozzle.holes.m"][-1]
-    runs = {label: statistics.median(v) for label, v in samples.items()}
-    print(f"  one event, compiled (median of 5)       {runs['compiled']:7.3f} s   (target <= 0.3 s)")
+    runs = {label: statistics.median(w for w, _ in v) for label, v in samples.items()}
+    cpu = {label: statistics.median(c for _, c in v) for label, v in samples.items()}
+    print(f"  one event, compiled (median of 5)       {runs['compiled']:7.3f} s   "
+          f"(CPU {cpu['compiled']:.3f} s; target <= 0.3 s)")
     print(f"  one event, VM (median of 5)             {runs['VM']:7.3f} s   "
-          f"compiled is {runs['VM'] / runs['compiled']:.2f}x faster")
+          f"(CPU {cpu['VM']:.3f} s); compiled is {runs['VM'] / runs['compiled']:.2f}x faster")
     st = first["compiled"].stats
     same = all((first["compiled"][n] == first["VM"][n]).all() for n in first["VM"].columns)
     print(f"  IDAS: {int(st['nsteps'])} steps, {int(st['nfevals'])} residuals, "
           f"{int(st['njevals'])} Jacobians, {int(st['netfails'])} error-test and "
           f"{int(st['nncfails'])} convergence failures; compiled = VM bit for bit: {same}")
     fresh = tempfile.mkdtemp(prefix="injnet-bench-")
-    walls = []
-    for _ in range(3):  # each in a cold cache of its own
-        walls.append(process({"INJNET_CACHE": tempfile.mkdtemp(prefix="injnet-bench-")}, 1))
-    cold_wall = statistics.median(w for w, _ in walls), max(m for _, m in walls)
+    colds = [process({"INJNET_CACHE": tempfile.mkdtemp(prefix="injnet-bench-")}, 1)
+             for _ in range(3)]  # each in a cold cache of its own
     process({"INJNET_CACHE": fresh}, 1)  # fills it
-    warm_wall = process({"INJNET_CACHE": fresh})
-    vm_wall = process({"INJNET_CACHE": fresh, "INJNET_COMPILE": "0"})
-    print("  whole process: import, load, compile, one event (median of 3; peak memory):")
-    print(f"    cold cache (C compile included)       {cold_wall[0]:7.2f} s  {cold_wall[1]:5.0f} MB"
-          "   (target <= 8 s)")
-    print(f"    warm cache                            {warm_wall[0]:7.2f} s  {warm_wall[1]:5.0f} MB"
-          "   (target <= 150 MB)")
-    print(f"    INJNET_COMPILE=0                      {vm_wall[0]:7.2f} s  {vm_wall[1]:5.0f} MB")
+    cases = {"cold cache (C compile included)": tuple(statistics.median(c[k] for c in colds)
+                                                      for k in range(3)),
+             "warm cache": process({"INJNET_CACHE": fresh}),
+             "INJNET_COMPILE=0": process({"INJNET_CACHE": fresh, "INJNET_COMPILE": "0"})}
+    print("  whole process: import, load, compile, one event (medians of 3; targets: cold "
+          "<= 8 s, memory <= 150 MB):")
+    for label, (wall, cpu_s, peak) in cases.items():
+        print(f"    {label:35s} {wall:6.2f} s wall, {cpu_s:6.2f} s CPU, {peak:5.0f} MB peak")
     if "--no-map" in sys.argv:
         return
     grid = {"rail.p": [80e6, 100e6, 120e6, 140e6],
@@ -114,9 +118,9 @@ def main() -> None:
                        ("INJNET_COMPILE=0", {"INJNET_COMPILE": "0"})):
         saved = {k: os.environ.get(k) for k in env}
         os.environ.update(env)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), _children_cpu()
         rows = sweep(MODEL, grid, progress=False)
-        took = time.perf_counter() - t0
+        took, workers = time.perf_counter() - t0, _children_cpu() - c0
         for key, value in saved.items():
             if value is None:
                 del os.environ[key]
@@ -124,7 +128,13 @@ def main() -> None:
                 os.environ[key] = value
         failed = sum(1 for r in rows if r["error"])
         print(f"  4 x 14 injection map, {label:22s} {took:6.1f} s wall on {os.cpu_count()} "
-              f"cores (target <= 20 s), {failed} failed runs")
+              f"cores, workers' CPU {workers:6.1f} s (target <= 20 s wall), {failed} failed runs")
+
+
+def _children_cpu() -> float:
+    """CPU seconds of the finished child processes (a study's workers, once they are done)."""
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return used.ru_utime + used.ru_stime
 
 
 if __name__ == "__main__":
