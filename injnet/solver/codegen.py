@@ -1,12 +1,13 @@
 """A model's Functions as machine code: C from CasADi, compiled once, kept in ``cache``.
 
 What is compiled: the scaled residual, its Jacobian (the x and z blocks that IDAS's Newton
-matrix needs) and the output map (``scaled.ScaledDae``), each in its own translation unit so
-that the C compiler works on them in parallel, linked into one shared library and loaded as
-CasADi externals; every integrator of the model is built from them. The key of the library
-is a hash of the Functions (their serialized expression graphs), the CasADi version, the
-compiler and its flags, so any change of the equations compiles anew and nothing stale is
-ever loaded.
+matrix needs) and the output map (``scaled.ScaledDae.machine_code``), each in its own
+translation unit so that the C compiler works on them in parallel, linked into one shared
+library and loaded as CasADi externals; every integrator of the model is built from them, and
+finds in the library the residual and Jacobian in the form it calls (``daeF``, ``jacF``).
+The key of the library is a hash of the Functions (their serialized expression graphs), the
+CasADi version, the compiler and its flags, so any change of the equations compiles anew and
+nothing stale is ever loaded.
 
 The results are the same bits as in CasADi's virtual machine: the C code does the same IEEE
 operations in the same order, and fused multiply-adds, which would round differently, are
@@ -44,7 +45,7 @@ from . import cache
 
 log = logging.getLogger("injnet")
 
-FORMAT = "1"  # bumped when the layout of the libraries changes
+FORMAT = "2"  # bumped when the layout of the libraries changes
 #: optimisation of each unit; see the module docstring for the measurements behind them
 LEVELS = {"residual": ["-O1", "-fno-tree-dominator-opts", "-fno-thread-jumps"],
           "jacobian": ["-O0"], "outputs": ["-O0"]}
@@ -84,11 +85,11 @@ def wanted(compiled: bool | None, instructions: int) -> bool:
     return setting in ("1", "true", "yes", "on") or instructions >= MIN_INSTRUCTIONS
 
 
-def load(names: dict[str, str], make: Callable[[], dict[str, ca.Function]],
+def load(names: dict[str, str], make: Callable[[], dict[str, list[ca.Function]]],
          identity: list[str | bytes], label: str) -> dict[str, ca.Function] | None:
     """The Functions ``names`` ({"residual": "dae", ...}: unit and Function name) as externals
-    from the cached library, compiled from ``make()`` (the Functions by unit, built only when
-    the library is not there yet); None, with one line on the log, when that fails.
+    from the cached library, compiled from ``make()`` (the Functions of each unit, built only
+    when the library is not there yet); None, with one line on the log, when that fails.
 
     ``identity`` is what the key hashes besides the CasADi version and the compiler: the
     serialized Functions (cheaper than the generated C, and as exact).
@@ -125,13 +126,14 @@ def _first_line(err: Exception) -> str:
     return text.splitlines()[0] if text else type(err).__name__
 
 
-def _build(command: list[str], units: dict[str, ca.Function], work: Path) -> Path:
+def _build(command: list[str], units: dict[str, list[ca.Function]], work: Path) -> Path:
     """Generate one C file per unit, compile them side by side, link; the library's path."""
     jobs = []
-    for unit, function in units.items():
+    for unit, functions in units.items():
         source = f"injnet_{unit}"  # also the prefix of the file's private helpers
         generator = ca.CodeGenerator(f"{source}.c")
-        generator.add(function)
+        for function in functions:
+            generator.add(function)
         generator.generate(str(work) + os.sep)
         jobs.append(subprocess.Popen(
             [*command, *LEVELS[unit], *FLAGS, "-c", f"{source}.c", "-o", f"{source}.o"],

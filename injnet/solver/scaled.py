@@ -8,16 +8,19 @@ scaled units). The scales are *inputs* of the Functions, computed from each run'
 parameter values (``scales``): a run's numbers never depend on which run came before it in
 the process, or on the values the model was compiled with.
 
-The Functions, the set that ``codegen`` turns into C:
+The Functions:
 
-- ``residual_code`` ``dae(t, x, z, p, u) -> (ode, alg, quad, zero)`` (``residual`` is the same
-  algorithm for CasADi's VM): what IDAS integrates, with
-  ``p = [parameters; t_seg; x_scale; z_scale; row_scale]`` (``pack``); marked
+- ``residual_code`` ``dae(t, x, z, p, u) -> (ode, alg, quad, zero)``: what IDAS integrates,
+  with ``p = [parameters; t_seg; x_scale; z_scale; row_scale]`` (``pack``); marked
   differentiable in x and z only, so that its Jacobian holds exactly the blocks IDAS's Newton
-  matrix needs (no sensitivities are computed);
-- ``jacobian`` ``jac_dae``: that Jacobian (the name under which CasADi looks it up in a
-  compiled library);
-- ``outputs`` ``y(t, x, z, parameters, t_seg)``: every result column, in unscaled variables.
+  matrix needs (no sensitivities are computed); ``residual`` is the same algorithm for
+  CasADi's VM;
+- ``jacobian`` ``jac_dae``: that Jacobian;
+- ``outputs`` ``y(t, x, z, parameters, t_seg)``: every result column, in unscaled variables;
+- ``machine_code()``: what ``codegen`` compiles, the residual and the Jacobian in the two forms
+  IDAS calls (``daeF``, ``jacF``; an integrator built from a compiled library takes them from
+  it under these names, so no interpreted glue runs between IDAS and the machine code) and the
+  outputs.
 
 The residual and the outputs are built with common subexpressions merged (``cse``), which
 changes no number.
@@ -90,6 +93,23 @@ class ScaledDae:
         return ca.Function("dae", inputs, plain.call(inputs), RESIDUAL_IN, RESIDUAL_OUT,
                            {"is_diff_in": [False, True, True, False, False],
                             "custom_jacobian": self.jacobian, "jac_penalty": 0})
+
+    def machine_code(self) -> dict[str, list[ca.Function]]:
+        """The Functions to compile, by unit (one C file each): ``daeF`` with the ``dae`` that
+        calls it (the integrator's oracle), ``jacF``, and ``y``. Each is the same algorithm as
+        ``residual_code``, ``jacobian`` and ``outputs`` (traced from them: the same bits)."""
+        inputs = self.residual_code.sx_in()
+        ode, alg, _, _ = self.residual_code.call(inputs)
+        dae_f = ca.Function("daeF", inputs, [ode, alg], RESIDUAL_IN, ["ode", "alg"])
+        blocks = dict(zip(self.jacobian.name_out(),
+                          self.jacobian.call([*inputs, *self.jacobian.sx_in()[len(inputs):]])))
+        wanted = ["jac_ode_x", "jac_alg_x", "jac_ode_z", "jac_alg_z"]
+        jac_f = ca.Function("jacF", inputs, [blocks[k] for k in wanted], RESIDUAL_IN, wanted)
+        symbols = [ca.MX.sym(n, self.residual_code.sparsity_in(i)) for i, n in enumerate(RESIDUAL_IN)]
+        ode_mx, alg_mx = dae_f(*symbols)
+        oracle = ca.Function("dae", symbols, [ode_mx, alg_mx, ca.MX(0, 1), ca.MX(0, 1)],
+                             RESIDUAL_IN, RESIDUAL_OUT)
+        return {"residual": [dae_f, oracle], "jacobian": [jac_f], "outputs": [self.outputs]}
 
     def identity(self) -> list[str]:
         """The residual and the output map, serialized: what a compiled library is made of

@@ -66,10 +66,8 @@ class Simulator:
         self.dae = dae = ScaledDae(model)
         built = None
         if codegen.wanted(compiled, dae.residual_code.n_instructions()):
-            built = codegen.load(
-                {"residual": "dae", "jacobian": "jac_dae", "outputs": "y"},
-                lambda: {"residual": dae.residual_code, "jacobian": dae.jacobian,
-                         "outputs": dae.outputs}, dae.identity(), m.name)
+            built = codegen.load({"residual": "dae", "jacobian": "jacF", "outputs": "y"},
+                                 dae.machine_code, dae.identity(), m.name)
         self.compiled = built is not None
         if built is not None:
             self._jacobian, self._outputs, self._oracle = (
