@@ -11,12 +11,14 @@ the process, or on the values the model was compiled with.
 The Functions:
 
 - ``residual_code`` ``dae(t, x, z, p, u) -> (ode, alg, quad, zero)``: what IDAS integrates,
-  with ``p = [parameters; t_seg; x_scale; z_scale; row_scale]`` (``pack``); marked
-  differentiable in x and z only, so that its Jacobian holds exactly the blocks IDAS's Newton
-  matrix needs (no sensitivities are computed); ``residual`` is the same algorithm for
-  CasADi's VM;
+  with ``p = [q; derived]``, ``q = [parameters; t_seg; x_scale; z_scale; row_scale]``
+  (``pack``) and ``derived`` its parameter-only parts, worked out once per segment
+  (``integrator_parameters``); marked differentiable in x and z only, so that its Jacobian
+  holds exactly the blocks IDAS's Newton matrix needs (no sensitivities are computed);
+  ``residual`` is the same algorithm for CasADi's VM;
 - ``jacobian`` ``jac_dae``: that Jacobian;
-- ``outputs`` ``y(t, x, z, parameters, t_seg)``: every result column, in unscaled variables;
+- ``outputs`` ``y(t, x, z, parameters, t_seg)``: every result column, in unscaled variables
+  (the parameters with their parameter-only parts, ``output_parameters``);
 - ``machine_code()``: what ``codegen`` compiles, the residual and the Jacobian in the two forms
   IDAS calls (``daeF``, ``jacF``; an integrator built from a compiled library takes them from
   it under these names, so no interpreted glue runs between IDAS and the machine code) and the
@@ -37,6 +39,10 @@ from ..compiler.dae import Model
 from .evaluate import evaluate
 
 RESIDUAL_IN = ["t", "x", "z", "p", "u"]
+
+
+def _vec(items: list[ca.SX]) -> ca.SX:
+    return ca.vertcat(*items) if items else ca.SX(0, 1)
 RESIDUAL_OUT = ["ode", "alg", "quad", "zero"]
 
 
@@ -69,14 +75,21 @@ class ScaledDae:
         self.ode = ca.densify(scaled(ode) / x_scale)
         self.alg = ca.densify(scaled(m.alg) / row_scale)
         self.start_of_x = None if start_of_x is None else scaled(start_of_x) / x_scale
+        # what depends on the parameters alone is worked out once per segment, not at every
+        # residual (a fluid's law at its temperature, areas from diameters, the inputs' pieces)
+        (ode_e, alg_e), derived, values = ca.extract_parametric([self.ode, self.alg], self.p)
+        self._derive = ca.Function("derive", [self.p], [_vec(values)], {"cse": True})
         u = ca.SX.sym("u", 0)
-        plain = ca.Function("dae", [m.t, self.x, self.z, self.p, u],
-                            [self.ode, self.alg, ca.SX(0, 1), ca.SX(0, 1)],
+        plain = ca.Function("dae", [m.t, self.x, self.z, ca.vertcat(self.p, _vec(derived)), u],
+                            [ode_e, alg_e, ca.SX(0, 1), ca.SX(0, 1)],
                             RESIDUAL_IN, RESIDUAL_OUT,
                             {"cse": True, "is_diff_in": [False, True, True, False, False]})
         #: the residual as compiled (``codegen``); ``residual`` is the same for the VM
         self.residual_code = plain
-        self.outputs = ca.Function("y", [m.t, m.x, m.z, m.p, m.t_seg], [m.y], {"cse": True})
+        (y,), derived, values = ca.extract_parametric([m.y], m.p)  # once per run
+        self._derive_outputs = ca.Function("derive_y", [m.p], [_vec(values)], {"cse": True})
+        self.outputs = ca.Function("y", [m.t, m.x, m.z, ca.vertcat(m.p, _vec(derived)), m.t_seg],
+                                   [y], {"cse": True})
         self._start = ca.Function("start", [m.p], [x0, m.z_guess])
 
     @functools.cached_property
@@ -135,7 +148,7 @@ class ScaledDae:
         zn = np.where(self.z_nominal > 0, self.z_nominal, np.maximum(np.abs(z0), 1e-12))
         if not self.nz:
             return xn, zn, np.ones(0)
-        q = np.concatenate([p, [0.0], xn, zn, np.ones(self.nz)])
+        q = self.integrator_parameters(np.concatenate([p, [0.0], xn, zn, np.ones(self.nz)]))
         names = jacobian.name_out()
         wanted = [names.index("jac_alg_x"), names.index("jac_alg_z")]
         blocks, _ = evaluate(jacobian, [0.0, x0 / xn, z0 / zn, q], wanted)
@@ -147,5 +160,16 @@ class ScaledDae:
         return xn, zn, np.where(row_scale > 0, row_scale, 1.0)
 
     def pack(self, p: np.ndarray, t_seg: float, scales: tuple[np.ndarray, ...]) -> np.ndarray:
-        """The integrator's parameter vector: [p; t_seg; x_scale; z_scale; row_scale]."""
+        """The scaled DAE's parameters ``q``: [p; t_seg; x_scale; z_scale; row_scale]."""
         return np.concatenate([p, [t_seg], *scales])
+
+    def output_parameters(self, p: np.ndarray) -> np.ndarray:
+        """The output map's parameter input: ``p`` and its parameter-only parts."""
+        (derived,), _ = evaluate(self._derive_outputs, [p], [0])
+        return np.concatenate([p, derived[0]])
+
+    def integrator_parameters(self, q: np.ndarray) -> np.ndarray:
+        """The residual's parameter input for ``q`` (from ``pack``): ``q`` and what the
+        residual takes worked out from it (its parameter-only parts)."""
+        (derived,), _ = evaluate(self._derive, [q], [0])
+        return np.concatenate([q, derived[0]])

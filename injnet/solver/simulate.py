@@ -134,7 +134,8 @@ class Simulator:
             F = self._integrator(t0, seg, rtol, max_step)
             said = io.StringIO()
             t_seg = 0.5 * (t0 + t1)
-            pp = dae.pack(p, t_seg, scales)
+            q = dae.pack(p, t_seg, scales)
+            pp = dae.integrator_parameters(q)
             try:
                 xf, zf, stats = _quiet(F, said, x, z, pp)
             except RuntimeError as err:
@@ -150,7 +151,7 @@ class Simulator:
                     except RuntimeError:
                         continue
                 else:
-                    raise self._failure(err, said.getvalue(), t0, seg, x, z, pp, rtol, max_step,
+                    raise self._failure(err, said.getvalue(), t0, seg, x, z, q, rtol, max_step,
                                         xn) from None
             for key in counts:
                 counts[key] += stats.get("nlinsetups" if key == "njevals" else key, 0)
@@ -175,7 +176,8 @@ class Simulator:
         if N not in self._y_mapped:  # the parameters are one column shared by every point
             self._y_mapped[N] = self._outputs.map("y_map", "serial", N, [3], [])
         (rows,), _ = evaluate(self._y_mapped[N], [T, X if m.x.numel() else np.zeros((N, 0)), Z,
-                                                  p, np.concatenate(segment_times)], [0])
+                                                  dae.output_parameters(p),
+                                                  np.concatenate(segment_times)], [0])
         Y = np.ascontiguousarray(rows.T)
         finite = np.isfinite(Y)
         if not finite.all():
@@ -276,7 +278,7 @@ class Simulator:
         if len(good):
             try:
                 xf, zf, _ = _quiet(self._integrator(t0, good, rtol, max_step), io.StringIO(),
-                                   x, z, q)
+                                   x, z, self.dae.integrator_parameters(q))
                 x_last, z_last = xf[-1], zf[-1]
                 t_last = float(good[-1])
             except RuntimeError:
