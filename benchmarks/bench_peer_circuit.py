@@ -20,11 +20,10 @@ from __future__ import annotations
 
 import math
 import os
-import statistics
-import time
 
 import casadi as ca
 import numpy as np
+from timing import interleaved
 
 import injnet
 from injnet.core.fluid import make_fluid
@@ -86,19 +85,6 @@ class HandWritten:
         return np.array(out["zf"]).ravel(), self.integrator.stats()["nsteps"]
 
 
-def interleaved(runs: dict[str, object], repeat: int = REPEAT) -> dict[str, float]:
-    """Median seconds of each callable, the callables taken in turn (A B C A B C ...)."""
-    for run in runs.values():
-        run()  # first call: integrators built
-    samples: dict[str, list[float]] = {name: [] for name in runs}
-    for _ in range(repeat):
-        for name, run in runs.items():
-            start = time.perf_counter()
-            run()
-            samples[name].append(time.perf_counter() - start)
-    return {name: statistics.median(values) for name, values in samples.items()}
-
-
 def main() -> None:
     circuit = parse_circuit(PEER, "peer_actuator")
     kinds = {"injnet (default)": None, "injnet, virtual machine": False, "injnet, compiled": True}
@@ -106,7 +92,7 @@ def main() -> None:
     hand = HandWritten()
     runs = {label: (lambda c=c: c.simulate(T_END, dt=DT, rtol=RTOL)) for label, c in compiled.items()}
     runs["hand-written CasADi IDAS"] = hand.run
-    times = interleaved(runs)
+    times = interleaved(runs, REPEAT)
     floor = times["hand-written CasADi IDAS"]
     model = compiled["injnet, compiled"].model
     print(f"peer circuit (source -> orifice -> chamber + piston on mass-spring-damper), "

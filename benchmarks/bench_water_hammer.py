@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import math
 import os
-import statistics
 import sys
 import tempfile
 import time
@@ -33,6 +32,7 @@ import time
 import casadi as ca
 import numpy as np
 from injnet.components.pipes import wall_friction
+from timing import interleaved
 
 import injnet
 from injnet.io.yaml_loader import parse_circuit
@@ -169,19 +169,6 @@ def accuracy(res: injnet.Results, n: int, c: float) -> tuple[float, float, float
     phase = ((t[span] - t_close) / (2 * LENGTH / c)).astype(int)
     ideal = surge * np.where(phase % 2 == 0, 1.0, -1.0)
     return rise, period, float(np.mean(np.abs(p[span] - ideal)) / surge)
-
-
-def interleaved(runs: dict[str, object], repeat: int) -> dict[str, float]:
-    """Median seconds of each callable, taken in turn, after one call each (integrators built)."""
-    for run in runs.values():
-        run()
-    samples: dict[str, list[float]] = {name: [] for name in runs}
-    for _ in range(repeat):
-        for name, run in runs.items():
-            start = time.perf_counter()
-            run()
-            samples[name].append(time.perf_counter() - start)
-    return {name: statistics.median(v) for name, v in samples.items()}
 
 
 def main() -> None:
