@@ -77,7 +77,9 @@ class ScaledDae:
         self.start_of_x = None if start_of_x is None else scaled(start_of_x) / x_scale
         # what depends on the parameters alone is worked out once per segment, not at every
         # residual (a fluid's law at its temperature, areas from diameters, the inputs' pieces)
-        (ode_e, alg_e), derived, values = ca.extract_parametric([self.ode, self.alg], self.p)
+        # (common subexpressions merged first, so that each such part is worked out once)
+        (ode_e, alg_e), derived, values = ca.extract_parametric(ca.cse([self.ode, self.alg]),
+                                                                self.p)
         self._derive = ca.Function("derive", [self.p], [_vec(values)], {"cse": True})
         u = ca.SX.sym("u", 0)
         plain = ca.Function("dae", [m.t, self.x, self.z, ca.vertcat(self.p, _vec(derived)), u],
@@ -86,7 +88,7 @@ class ScaledDae:
                             {"cse": True, "is_diff_in": [False, True, True, False, False]})
         #: the residual as compiled (``codegen``); ``residual`` is the same for the VM
         self.residual_code = plain
-        (y,), derived, values = ca.extract_parametric([m.y], m.p)  # once per run
+        (y,), derived, values = ca.extract_parametric(ca.cse([m.y]), m.p)  # once per run
         self._derive_outputs = ca.Function("derive_y", [m.p], [_vec(values)], {"cse": True})
         self.outputs = ca.Function("y", [m.t, m.x, m.z, ca.vertcat(m.p, _vec(derived)), m.t_seg],
                                    [y], {"cse": True})
