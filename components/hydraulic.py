@@ -178,20 +178,23 @@ class CavitatingOrifice(FlowPath):
     """Orifice with inlet loss, wall friction and cavitation (D5–D9, Von Kuensberg Sarre).
 
     Non-cavitating: 1/mu^2 = K_I + f l/d + 1 (D5), f = max(64/Re, 0.316 Re^-0.25) (D6) with
-    Re = U d/nu of the mean hole velocity U = mu sqrt(2|dp|/rho); mu is an algebraic unknown
-    of that implicit equation. Vena contracta: 1/mu_vc^2 = 1/0.61^2 - 11.4 r/d (D7), capped at
-    mu_vc = 1. Its pressure p_vc = p_u - (rho/2)(Q/(mu_vc A))^2 = p_u - (mu/mu_vc)^2 |dp| (D8);
-    below the vapour pressure the hole chokes: mu = mu_vc sqrt((p_u - p_v)/(p_u - p_d)) (D9),
-    which meets D5 where p_vc = p_v, so the law is continuous. Choked, the flow no longer grows
-    as p_d falls and the discharge coefficient Q/Q0 falls (the paper's Fig. 4).
-    K_I from r/d by Munson's entrance-loss values when not given.
+    Re = U d/nu of the mean hole velocity U = mu sqrt(2|dp|/rho). D5 is solved for U, an
+    algebraic unknown, in its energy form U_i^2 = (K_I + 1) U^2 + f (l/d) U^2 (U_i the ideal
+    velocity sqrt(2|dp|/rho)), which stays regular as the flow vanishes (laminar there: U
+    proportional to dp); mu = U / U_i. Vena contracta: 1/mu_vc^2 = 1/0.61^2 - 11.4 r/d (D7),
+    capped at mu_vc = 1. Its pressure p_vc = p_u - (rho/2)(Q/(mu_vc A))^2
+    = p_u - (mu/mu_vc)^2 |dp| (D8); below the vapour pressure the hole chokes:
+    mu = mu_vc sqrt((p_u - p_v)/(p_u - p_d)) (D9), which meets D5 where p_vc = p_v, so the law
+    is continuous. Choked, the flow no longer grows as p_d falls and the discharge coefficient
+    Q/Q0 falls (the paper's Fig. 4). K_I from r/d by Munson's entrance-loss values when not
+    given.
 
     Parameters: d [m] hole diameter, n [1] holes, l [m] hole length, r_d [1] inlet radius
     ratio r/d, K_I [1] inlet loss (optional).
     Ports: a, b (hydraulic).
     Variables: mdot [kg/s] a->b, q [m^3/s], dp [Pa], mu [1] discharge coefficient in use,
-    mu_d5 [1] non-cavitating coefficient, mu_vc [1], p_vc [Pa], cavitating [1] 1 when choked,
-    lam [1] flow number.
+    mu_d5 [1] non-cavitating coefficient, U [m/s] its mean hole velocity, mu_vc [1],
+    p_vc [Pa], cavitating [1] 1 when choked, lam [1] flow number.
     State: m [kg] mass passed a->b.
     """
 
@@ -203,7 +206,9 @@ class CavitatingOrifice(FlowPath):
     K_I = Parameter("1", "inlet loss coefficient (default: Munson's value for r/d)", min=0,
                     optional=True)
     mu = Variable("1", "discharge coefficient in use (D5 or D9)")
-    mu_d5 = Unknown("1", "non-cavitating discharge coefficient (D5)", start=0.7)
+    mu_d5 = Variable("1", "non-cavitating discharge coefficient (D5)")
+    U = Unknown("m/s", "mean hole velocity of the non-cavitating flow (D5)", nominal=100.0,
+                start=1.0)
     mu_vc = Variable("1", "vena contracta area ratio (D7)")
     p_vc = Variable("Pa", "vena contracta pressure (D8)", nominal=1e7)
     cavitating = Variable("1", "1 when the hole is choked (D9), else 0")
@@ -214,11 +219,16 @@ class CavitatingOrifice(FlowPath):
         rho, nu, root = self.upstream(s, s.d)
         p_up = ca.fmax(s.a.p, s.b.p)
         ideal_velocity = ca.sqrt(2 / rho) * root
-        # D5 with D6, multiplied by mu^2 so that it stays finite as the flow vanishes
-        mu = s.mu_d5
-        laminar = 64 * nu * s.l * mu / (s.d**2 * ideal_velocity)
-        turbulent = 0.316 * (s.d * ideal_velocity / nu) ** -0.25 * s.l / s.d * ca.fabs(mu) ** 1.75
-        s.residual(mu**2 * (k_inlet + 1) + ca.fmax(laminar, turbulent) - 1)
+        # D5 with D6 in its energy form, ideal head = inlet + kinetic + wall friction, written
+        # odd and increasing in U so that its one root is the positive one; f is the larger of
+        # 64/Re and 0.316 Re^-0.25 (D6)
+        u = s.U
+        friction = ca.fmax(64 * nu / s.d, 0.316 * (s.d / nu) ** -0.25 * ca.fabs(u) ** 0.75) * s.l / s.d
+        # (over the ideal head, + 1 m^2/s^2 to stay finite at rest: a scaling only)
+        s.residual(((k_inlet + 1) * u * ca.fabs(u) + friction * u - ideal_velocity**2)
+                   / (ideal_velocity**2 + 1.0))
+        mu = u / ideal_velocity
+        s.mu_d5 = mu
         s.mu_vc = vena_contracta(s.r_d)
         s.p_vc = p_up - (mu / s.mu_vc) ** 2 * ca.fabs(s.dp)  # D8
         s.mu = choked(mu, s.mu_vc, p_up, s.fluid.p_v(), s.dp)
@@ -281,10 +291,12 @@ class Piston(Component):
     moving in +x enlarges the fluid volume; j = -1 the reverse. The swept volume
     j A (x - x0) joins the fluid volume of the node (a chamber must be on it), so the chamber's
     capacitance and mass follow the piston. Force on the flange: j p A (P4, F_ext from the
-    mechanical circuit).
+    mechanical circuit). A face that looks onto a reservoir (a cylinder, a tank: a pressure
+    source, whose content its motion does not change) takes ``reservoir: 1``: force only, no
+    swept volume on the node.
 
     Parameters: D_p [m] piston diameter, D_r [m] rod diameter, orientation [1] +1 or -1,
-    x0 [m] position at which the swept volume is zero.
+    x0 [m] position at which the swept volume is zero, reservoir [1] 0 or 1.
     Ports: port (hydraulic), flange (mechanical).
     Variables: F [N] pressure force on the flange in +x, V [m^3] swept volume.
     """
@@ -297,6 +309,8 @@ class Piston(Component):
     orientation = Parameter("1", "+1: pressure pushes +x; -1: pressure pushes -x", default=1.0,
                             choices=(-1.0, 1.0))
     x0 = Parameter("m", "flange position at which the swept volume is zero", default=0.0)
+    reservoir = Parameter("1", "1: the face looks onto a reservoir (force only, no swept volume)",
+                          default=0.0, choices=(0.0, 1.0), structural=True)
     F = Variable("N", "pressure force on the flange, +x", nominal=1e2)
     V = Variable("m^3", "swept volume added to the node", nominal=1e-9)
 
@@ -307,7 +321,10 @@ class Piston(Component):
     def equations(self, s):
         A = math.pi / 4 * (s.D_p**2 - s.D_r**2)
         s.V = s.orientation * A * (s.flange.x - s.x0)
-        s.store(s.port, volume=s.V, p0=None)
+        if s.reservoir:
+            s.port.mdot = 0
+        else:
+            s.store(s.port, volume=s.V, p0=None)
         s.F = s.orientation * s.port.p * A
         s.flange.F = -s.F
 

@@ -82,3 +82,22 @@ def test_rounded_inlet_does_not_cavitate_and_flow_rises_monotonically():
     assert not np.any(res["hole.cavitating"] == 1)
     assert np.all(np.diff(res["hole.mdot"]) > 0)
     assert np.all(np.diff(res["hole.mu"]) > 0)  # Re grows, friction falls
+
+
+def test_a_creeping_flow_is_hagen_poiseuille():
+    """At a pressure drop of a few pascal D5–D6 reduce to laminar pipe friction: the hole passes
+    Q = pi d^4 dp / (128 mu l), and the law stays regular through zero flow."""
+    res = run(f"""
+    {CONSTANT_FLUID}
+    components:
+      up:   {{type: pressure_source, p: [[0, 1 bar], [1 ms, 1.00005 bar]]}}
+      hole: {{type: cavitating_orifice, d: 0.25 mm, l: 5 mm, r_d: 0.2}}
+      down: {{type: pressure_source, p: 1 bar}}
+    connections:
+      - [up.port, hole.a]
+      - [hole.b, down.port]
+    """, t_end=1e-3, dt=1e-4)
+    mu = RHO0 * NU0  # the constant fluid at 1 bar
+    poiseuille = math.pi * (0.25e-3) ** 4 * 5.0 / (128 * mu * 5e-3)
+    assert res["hole.q"][0] == 0
+    assert res["hole.q"][-1] == pytest.approx(poiseuille, rel=1e-3)
