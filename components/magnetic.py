@@ -4,8 +4,9 @@ Magnetic ports carry the magnetic potential V_m [A] and the flux Phi [Wb], posit
 component; a flux tube obeys V_m,p - V_m,n = R_m Phi + (saturated iron). Iron reluctance is
 neglected below saturation (as in the paper); above B* the iron of a branch adds
 l_sat (B - B*)/mu0 of MMF (D28: incremental permeability mu0), which holds the branch flux
-near B* A (D29). Forces come from the energy method (D27): an axial gap of reluctance
-g/(mu0 A) pulls its faces together with Phi^2 / (2 mu0 A).
+near B* A (D29); the paper leaves l_sat undefined (mu0 negligible: a nearly hard limit).
+Forces come from the energy method (D27): an axial gap of reluctance g/(mu0 A) pulls its
+faces together with Phi^2 / (2 mu0 A).
 """
 
 from __future__ import annotations
@@ -173,18 +174,25 @@ class Solenoid(_Compliant):
     (flange_a) moves towards the stator (flange_b), g_j = max(g_j0 - (x_a - x_b), g_min);
     R3, R4, R5 radial gaps (D25). Electrics: u = R i + N dPhi/dt (D22), N i = MMF of the
     circuit; L = N^2 / R_total (D30). Force (D27): the two axial gaps pull with
-    Phi_j^2/(2 mu0 A_j), Phi_j their branch fluxes. With B_sat the iron of the series branch
-    (area A1, which carries the whole flux and limits it, D29) saturates (D28, see
-    ``saturation_mmf``); the parallel branches carry less flux and stay linear, so the
-    flux divides as their reluctances say. Table 3 gives N = 32, B* = 2.5 T,
-    t3 = 0.65 mm, t4 = 1.5 mm, t5 = 0.05 mm; the rest of the geometry is not in the paper.
+    Phi_j^2/(2 mu0 A_j), Phi_j their branch fluxes. With B_sat every branch saturates (D28,
+    ``saturation_mmf``) over its own flux tube: A1, A2 for the axial gaps, pi d t for the
+    radial ones. Above B* a branch adds l_sat (B - B*)/mu0 of MMF, so its flux stays near
+    B* A_j (D29: "being mu0 negligible with respect to mu", the limit is nearly hard for any
+    l_sat of millimetres); the branch fluxes Phi2, Phi3 are then unknowns of Kirchhoff's laws
+    of the circuit. The paper gives neither the iron length in saturation (l_sat) nor the iron
+    areas of the radial branches; the areas taken are those of the gaps. Without B_sat the
+    flux divides as the reluctances say. L is the small-signal inductance of the gaps.
+    Table 3 gives N = 32, B* = 2.5 T, t3 = 0.65 mm, t4 = 1.5 mm, t5 = 0.05 mm (t read as the
+    axial length of the radial gap, as D25 needs; the text calls it the radial thickness); the
+    rest of the geometry is not in the paper.
 
     Parameters: N [1], R [Ohm], A1, A2 [m^2] pole areas, g10, g20 [m] axial gaps at
     x_a = x_b, g_min [m], d3_e, d3_i, t3, d4_e, d4_i, t4, d5_e, d5_i, t5 [m] radial gaps,
     B_sat [T], l_sat [m].
     Ports: p, n (electrical), flange_a (armature), flange_b (stator).
     Variables: i [A], u [V], F [N] (negative: attracts), L [H] inductance N^2/R_total,
-    R_total [A/Wb], W_m [J] magnetic energy, Phi1, Phi2 [Wb] axial-gap fluxes.
+    R_total [A/Wb], W_m [J] field energy of the gaps, Phi1, Phi2 [Wb] axial-gap fluxes,
+    Phi3 [Wb] flux of radial gap 3.
     State: Phi [Wb] coil flux.
     """
 
@@ -217,8 +225,9 @@ class Solenoid(_Compliant):
     L = Variable("H", "inductance N^2 / R_total (D30)", nominal=1e-4)
     R_total = Variable("A/Wb", "reluctance of the circuit (D26)", nominal=1e6)
     W_m = Variable("J", "magnetic energy stored", nominal=1e-3)
-    Phi1 = Variable("Wb", "flux of axial gap 1", nominal=1e-4)
-    Phi2 = Variable("Wb", "flux of axial gap 2", nominal=1e-4)
+    Phi1 = Variable("Wb", "flux of axial gap 1 (the coil's flux)", nominal=1e-4)
+    Phi2 = Unknown("Wb", "flux of axial gap 2", nominal=1e-4)
+    Phi3 = Unknown("Wb", "flux of radial gap 3", nominal=1e-5)
     Phi = State("Wb", "coil flux", nominal=1e-4)
 
     def equations(self, s):
@@ -232,19 +241,29 @@ class Solenoid(_Compliant):
         r34 = r3 * r4 / (r3 + r4)
         s.R_total = r1 + r2 * (r5 + r34) / (r2 + r5 + r34)  # D26
         s.L = s.N**2 / s.R_total
-        phi = s.Phi  # linear branches: the flux divides as the reluctances say
-        phi2 = phi * (r5 + r34) / (r2 + r5 + r34)
-        phi3 = (phi - phi2) * r4 / (r3 + r4)
-        phi4 = phi - phi2 - phi3
+        phi = s.Phi  # branch 1 carries the coil's whole flux
+        phi2, phi3 = s.Phi2, s.Phi3
+        phi5 = phi - phi2
+        phi4 = phi5 - phi3
+        # D28: each branch's iron adds its MMF above B* over its own flux tube (D29: its flux
+        # stays near B* A_j); A_j = the gap's pole area, pi d t for a radial gap
+        areas = (s.A1, s.A2, *(math.pi * (de + di) / 2 * t for de, di, t in (
+            (s.d3_e, s.d3_i, s.t3), (s.d4_e, s.d4_i, s.t4), (s.d5_e, s.d5_i, s.t5))))
+        fluxes = (phi, phi2, phi3, phi4, phi5)
+        mmf1, mmf2, mmf3, mmf4, mmf5 = (
+            r * f + saturation_mmf(f, a, s.B_sat, s.l_sat)
+            for r, f, a in zip((r1, r2, r3, r4, r5), fluxes, areas))
+        if s.B_sat is None:  # linear: the flux divides as the reluctances say
+            s.Phi2 = phi * (r5 + r34) / (r2 + r5 + r34)
+            s.Phi3 = (phi - phi * (r5 + r34) / (r2 + r5 + r34)) * r4 / (r3 + r4)
+        else:  # the branches in parallel share their MMF (Kirchhoff's laws of D26)
+            s.residual(mmf2 - mmf5 - mmf3)
+            s.residual(mmf3 - mmf4)
         s.Phi1 = phi
-        s.Phi2 = phi2
-        s.W_m = 0.5 * (r1 * phi**2 + r2 * phi2**2 + r5 * (phi - phi2) ** 2 + r3 * phi3**2
-                       + r4 * phi4**2)  # field energy of the gaps (= R_total Phi^2 / 2)
-        # saturation (D28–D29) in the series branch R1, which carries the whole flux and so
-        # limits it; the parallel branches carry less and are taken linear
-        total_mmf = s.R_total * phi + saturation_mmf(phi, s.A1, s.B_sat, s.l_sat)
+        s.W_m = 0.5 * (r1 * phi**2 + r2 * phi2**2 + r5 * phi5**2 + r3 * phi3**2
+                       + r4 * phi4**2)  # field energy of the gaps (= R_total Phi^2 / 2, linear)
         s.u = s.p.V - s.n.V
-        s.i = total_mmf / s.N
+        s.i = (mmf1 + mmf2) / s.N
         s.p.i = s.i
         s.n.i = -s.i
         s.der.Phi = (s.u - s.R * s.i) / s.N

@@ -130,3 +130,82 @@ def test_saturation_holds_the_flux_near_b_star_times_the_limiting_area():
     assert linear["coil.Phi"][-1] > 1.3 * b_star * area        # unsaturated: far above
     assert saturated["coil.Phi"][-1] == pytest.approx(b_star * area, rel=0.1)
     assert saturated["coil.i"][-1] == pytest.approx(100.0, rel=1e-3)  # same current, u / R
+
+
+def _tubes(extra: str, gap: str) -> str:
+    """The D26 circuit assembled from flux tubes (each its own saturation, same convention)."""
+    g = GEOMETRY
+    return f"""
+      wind:   {{type: coil, N: 32, R: 0.3}}
+      gap1:   {{type: axial_gap, A: {g['A1']}, g0: {gap}{extra}}}
+      gap2:   {{type: axial_gap, A: {g['A2']}, g0: {gap}{extra}}}
+      r3:     {{type: radial_gap, d_e: {g['d3_e']}, d_i: {g['d3_i']}, t: {g['t3']}{extra}}}
+      r4:     {{type: radial_gap, d_e: {g['d4_e']}, d_i: {g['d4_i']}, t: {g['t4']}{extra}}}
+      r5:     {{type: radial_gap, d_e: {g['d5_e']}, d_i: {g['d5_i']}, t: {g['t5']}{extra}}}
+      mgnd:   {{type: magnetic_ground}}"""
+
+
+def attracted(extra: str = "") -> dict:
+    """The armature held near the stator (100 um gaps) at 17 A, an injector's peak current."""
+    geometry = ", ".join(f"{k}: {v}" for k, v in {**GEOMETRY, "g10": 100e-6, "g20": 100e-6}.items())
+    return run(f"""
+    components:
+      supply: {{type: voltage_source, V: [[0, 0], [1 us, 5.1]]}}
+      coil:   {{type: solenoid, {geometry}{extra}}}
+      gnd:    {{type: ground}}
+      arm:    {{type: fixed}}
+      stator: {{type: fixed}}
+    connections:
+      - [supply.p, coil.p]
+      - [coil.n, supply.n, gnd.pin]
+      - [coil.flange_a, arm.flange]
+      - [coil.flange_b, stator.flange]
+    """, t_end=6e-3, dt=1e-5, rtol=1e-8)
+
+
+def test_every_branch_saturates_on_its_own_flux_tube():
+    """D28–D29 per branch: at 17 A with the armature attracted no branch carries more than
+    about B* times its own area, the thin radial bridge t5 first of all (linear, it would carry
+    10 T, and the pull would be 2.6 times larger); the solenoid's Kirchhoff solution is that of
+    the same circuit built from separate flux tubes; and the pull of the saturated poles stays
+    below Maxwell's B*^2 A / (2 mu0) for the two gaps."""
+    g, b_star = GEOMETRY, 2.5
+    areas = {"1": g["A1"], "2": g["A2"], **{j: math.pi * (g[f"d{j}_e"] + g[f"d{j}_i"]) / 2 * g[f"t{j}"]
+                                            for j in ("3", "4", "5")}}
+    saturated = attracted(", B_sat: 2.5, l_sat: 20 mm")
+    linear = attracted()
+    phi, phi2, phi3 = (saturated[f"coil.{n}"][-1] for n in ("Phi", "Phi2", "Phi3"))
+    branch = {"1": phi, "2": phi2, "3": phi3, "4": phi - phi2 - phi3, "5": phi - phi2}
+    for j, flux in branch.items():
+        assert abs(flux) / areas[j] < 1.01 * b_star, j
+    assert (linear["coil.Phi"][-1] - linear["coil.Phi2"][-1]) / areas["5"] > 3 * b_star
+    assert linear["coil.F"][-1] < 2 * saturated["coil.F"][-1]  # both negative: attraction
+    tubes = run(f"""
+    components:
+      supply: {{type: voltage_source, V: [[0, 0], [1 us, 5.1]]}}
+      gnd:    {{type: ground}}{_tubes(", B_sat: 2.5, l_sat: 20 mm", "100 um")}
+      arm:    {{type: fixed}}
+      stator: {{type: fixed}}
+    connections:
+      - [supply.p, wind.p]
+      - [wind.n, supply.n, gnd.pin]
+      - [wind.m_p, gap1.m_p]
+      - [gap1.m_n, gap2.m_p, r5.m_p]
+      - [r5.m_n, r3.m_p, r4.m_p]
+      - [gap2.m_n, r3.m_n, r4.m_n, wind.m_n, mgnd.m]
+      - [gap1.flange_a, gap2.flange_a, arm.flange]
+      - [gap1.flange_b, gap2.flange_b, stator.flange]
+    """, t_end=6e-3, dt=1e-5, rtol=1e-8)
+    assert tubes["wind.Phi"][-1] == pytest.approx(phi, rel=1e-6)
+    assert tubes["gap2.Phi"][-1] == pytest.approx(phi2, rel=1e-6)
+    force = -saturated["coil.F"][-1]
+    assert force == pytest.approx(-(tubes["gap1.F"][-1] + tubes["gap2.F"][-1]), rel=1e-6)
+    assert force < b_star**2 * (g["A1"] + g["A2"]) / (2 * MU0)
+
+
+def test_the_iron_length_in_saturation_barely_matters_at_an_injectors_current():
+    """The paper leaves D28's iron length undefined ("mu0 negligible"): at 17 A the limit of
+    D29 is nearly hard for any length of centimetres, so the pull moves by under 3 % between
+    10 and 40 mm. (Driven far harder, 100 A, it would not: 162 against 133 N.)"""
+    pulls = [-attracted(f", B_sat: 2.5, l_sat: {length}")["coil.F"][-1] for length in ("10 mm", "40 mm")]
+    assert pulls[0] == pytest.approx(pulls[1], rel=0.03)
