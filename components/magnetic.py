@@ -177,8 +177,8 @@ class Solenoid(_Compliant):
     Phi_j^2/(2 mu0 A_j), Phi_j their branch fluxes. With B_sat every branch saturates (D28,
     ``saturation_mmf``) over its own flux tube: A1, A2 for the axial gaps, pi d t for the
     radial ones. Above B* a branch adds l_sat (B - B*)/mu0 of MMF, so its flux stays near
-    B* A_j (D29: "being mu0 negligible with respect to mu", the limit is nearly hard for any
-    l_sat of millimetres); the branch fluxes Phi2, Phi3 are then unknowns of Kirchhoff's laws
+    B* A_j (D29: "being mu0 negligible with respect to mu"; at an injector's currents the
+    limit is nearly hard for any l_sat of a centimetre or more); the branch fluxes Phi2, Phi3 are then unknowns of Kirchhoff's laws
     of the circuit. The paper gives neither the iron length in saturation (l_sat) nor the iron
     areas of the radial branches; the areas taken are those of the gaps. Without B_sat the
     flux divides as the reluctances say. L is the small-signal inductance of the gaps.
