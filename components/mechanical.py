@@ -14,6 +14,7 @@ import casadi as ca
 
 from injnet.core.component import Component
 from injnet.core.declarations import Parameter, Variable
+from injnet.core.errors import CircuitError
 from injnet.core.ports import Flange
 
 
@@ -179,28 +180,47 @@ class Contact(_Compliant):
 
 
 class Rod(_Compliant):
-    """Elastic rod or sleeve that shortens under axial load (D41): l = l0 (1 - F / (E A)).
+    """Elastic part that shortens under axial load (D41): l = sum_j l0_j (1 - F / (E A_j)).
 
-    A spring of stiffness E A / l0 in compression and tension; chain rods for the sections of
-    D41's sum. Used with body springs (``spring`` with k_B, k_Bc) it lets stops and seats move
-    with the load, so that maximum lifts grow with rail pressure.
+    Up to three sections in series (lengths l0_j, cross-sections A_j) carrying the same
+    compressive load F: a spring of stiffness E / sum_j (l0_j / A_j), in compression and
+    tension. Loads that enter between sections need one rod per section. Used between the
+    two ends of a moving part (a control piston, a needle) or between a nozzle and its clamp,
+    it lets the part's length follow its load, so that maximum lifts grow with rail pressure.
 
-    Parameters: l0 [m] unloaded length, A [m^2] cross-section, E [Pa] Young's modulus
-    (default steel), preload [N] force at x_a = x_b.
+    Parameters: l0 [m], A [m^2] first section; l0_2, A_2, l0_3, A_3 further sections
+    (optional); E [Pa] Young's modulus (default steel), preload [N] force at x_a = x_b.
     Ports: flange_a (lower end), flange_b (upper end).
     Variables: F [N] compressive force, l [m] loaded length.
     """
 
     type_name = "rod"
-    l0 = Parameter("m", "unloaded length", min=0, exclusive_min=True)
-    A = Parameter("m^2", "cross-section", min=0, exclusive_min=True)
+    l0 = Parameter("m", "unloaded length of the first section", min=0, exclusive_min=True)
+    A = Parameter("m^2", "cross-section of the first section", min=0, exclusive_min=True)
+    l0_2 = Parameter("m", "unloaded length of a second section", min=0, exclusive_min=True,
+                     optional=True)
+    A_2 = Parameter("m^2", "cross-section of the second section", min=0, exclusive_min=True,
+                    optional=True)
+    l0_3 = Parameter("m", "unloaded length of a third section", min=0, exclusive_min=True,
+                     optional=True)
+    A_3 = Parameter("m^2", "cross-section of the third section", min=0, exclusive_min=True,
+                    optional=True)
     E = Parameter("Pa", "Young's modulus (default: steel)", default=2.1e11, min=0,
                   exclusive_min=True)
     preload = Parameter("N", "compressive force at x_a = x_b", default=0.0)
-    l = Variable("m", "loaded length l0 (1 - F/(E A))", nominal=1e-2)  # noqa: E741
+    l = Variable("m", "loaded length sum l0_j (1 - F/(E A_j))", nominal=1e-2)  # noqa: E741
+
+    def check(self):
+        for length, area in (("l0_2", "A_2"), ("l0_3", "A_3")):
+            if len(self.given(length, area)) == 1:
+                raise CircuitError(f"a section needs both {length} and {area}")
+        if self.given("l0_3") and not self.given("l0_2"):
+            raise CircuitError("give the second section (l0_2, A_2) before the third")
 
     def equations(self, s):
+        sections = [(s.l0, s.A)] + [(length, area) for length, area in
+                                    ((s.l0_2, s.A_2), (s.l0_3, s.A_3)) if length is not None]
+        compliance = sum((length / (s.E * area) for length, area in sections), ca.SX(0))
         compression, _ = self.relative(s)
-        k = s.E * s.A / s.l0
-        self.apply(s, s.preload + k * compression)
-        s.l = s.l0 * (1 - s.F / (s.E * s.A))
+        self.apply(s, s.preload + compression / compliance)
+        s.l = sum((length * (1 - s.F / (s.E * area)) for length, area in sections), ca.SX(0))

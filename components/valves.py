@@ -4,7 +4,9 @@ Each takes its lift from a flange, gives the flow area to the orifice law of ``R
 (constant cd or the flow-number model with the hydraulic diameter of the gap, P25), and puts
 its hydraulic force back on the flange. The pressure difference p_a - p_b acts on the seated
 area also while the valve is open (the pressure field in the gap is not resolved); the jet
-force (P15) is added where the geometry sets a jet angle.
+force (P15) is added where the geometry sets a jet angle. The seat may sit on a moving body
+(the optional ``body`` flange: a nozzle that deforms, D32): the lift is then the poppet's
+position relative to it, and the body takes the reaction of the hydraulic force.
 """
 
 from __future__ import annotations
@@ -24,13 +26,15 @@ class _Poppet(Restriction):
     """Partial base: lift from the flange, flow through ``geometry``, force on the flange."""
 
     flange = Flange("the poppet")
+    body = Flange("the body that carries the seat (fixed at x = 0 if unconnected)", optional=True)
     orientation = Parameter("1", "+1: the valve opens when the flange moves in +x; -1: in -x",
                             default=1.0, choices=(-1.0, 1.0))
     x_seat = Parameter("m", "flange position when seated", default=0.0)
     pressure_force = Parameter("1", "1: p_a - p_b acts on the seated area; 0: the pressure "
                                "forces are modelled by separate pistons", default=1.0, min=0,
                                max=1)
-    lift = Variable("m", "lift off the seat (negative: pressed into it)", nominal=1e-4)
+    lift = Variable("m", "lift off the seat, relative to the body (negative: pressed into it)",
+                    nominal=1e-4)
     A = Variable("m^2", "geometric flow area", nominal=1e-7)
     F = Variable("N", "hydraulic force opening the valve (pressure + jet)", nominal=1e2)
     F_jet = Variable("N", "jet force, positive opening (P15)", nominal=1.0)
@@ -40,7 +44,7 @@ class _Poppet(Restriction):
         raise NotImplementedError
 
     def equations(self, s):
-        s.lift = s.orientation * (s.flange.x - s.x_seat)
+        s.lift = s.orientation * (s.flange.x - s.body.x - s.x_seat)
         open_lift = ca.fmax(s.lift, 0)
         area, d_h, seated, jet_angle = self.geometry(s, open_lift)
         s.A = area
@@ -53,6 +57,7 @@ class _Poppet(Restriction):
                 rho * s.mu * area + 1e-16)
         s.F = s.pressure_force * (s.a.p - s.b.p) * seated + s.F_jet
         s.flange.F = -s.orientation * s.F
+        s.body.F = s.orientation * s.F
 
 
 class SeatValve(_Poppet):
@@ -64,7 +69,7 @@ class SeatValve(_Poppet):
 
     Parameters: d [m] seat diameter, cd [1] (or cd_max, lambda_crit), x_seat [m] flange
     position when seated, orientation [1], pressure_force [1], dp_lin [Pa].
-    Ports: a (inlet, under the poppet), b (outlet), flange (the poppet).
+    Ports: a (inlet, under the poppet), b (outlet), flange (the poppet), body (optional).
     Variables: mdot [kg/s] a->b, A [m^2] flow area, F [N] opening force, lift [m].
     State: m [kg] mass passed a->b.
     """
@@ -91,7 +96,7 @@ class BallPoppet(_Poppet):
     Parameters: D_b [m] ball diameter, theta [rad] seat half angle, D_S [m] seat bore,
     D_rs [m] rod through the seat, K_jet [1], cd [1] or cd_max, lambda_crit; orientation,
     x_seat, pressure_force, dp_lin.
-    Ports: a (seat side), b (ball side), flange (the ball).
+    Ports: a (seat side), b (ball side), flange (the ball), body (optional: the seat).
     Variables: lift, A, x_crit [m], F, F_jet, mdot, q, dp, mu, lam. State: m.
     """
 
@@ -127,7 +132,7 @@ class ConePoppet(_Poppet):
     Parameters: D_seat [m], alpha [rad] seat half angle, D_seat2 [m], alpha2 [rad] (optional),
     A_throat, A_up, A_down [m^2] (optional), K_jet [1], cd or cd_max, lambda_crit;
     orientation, x_seat, pressure_force, dp_lin.
-    Ports: a (seat side), b, flange (the poppet).
+    Ports: a (seat side), b, flange (the poppet), body (optional: the seat, e.g. a nozzle).
     Variables: lift, A, F, F_jet, mdot, q, dp, mu, lam. State: m.
     """
 

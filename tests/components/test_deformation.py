@@ -57,3 +57,28 @@ def test_maximum_lift_grows_with_pressure_at_the_series_spring_slope():
     # and the absolute lift: p A - F0 - k_n x = k_stop (x - gap)
     expected = (pressures * 1e6 * A_P - F0 + k_stop * GAP) / (K_N + k_stop)
     assert np.allclose(lifts, expected, rtol=1e-3)
+
+
+def test_a_part_of_several_sections_shortens_by_the_sum_of_d41():
+    """A stepped part (three sections) under a known end load, held at its top: each section
+    shortens by F l_j / (E A_j) (D41), so the loaded end moves by their sum and the part's
+    length is sum l0_j (1 - F / (E A_j)); by hand for a 600 N load."""
+    sections = [(10e-3, 7.07e-6), (12e-3, 12.57e-6), (12e-3, 6.16e-6)]
+    load = 600.0
+    res = run(f"""
+    {CONSTANT_FLUID}
+    components:
+      push:  {{type: force_source, F: [[0, 0], [0.5 ms, {load}]]}}
+      tip:   {{type: mass, m: 1 g}}
+      part:  {{type: rod, l0: 10 mm, A: 7.07 mm^2, l0_2: 12 mm, A_2: 12.57 mm^2, l0_3: 12 mm,
+              A_3: 6.16 mm^2}}
+      loss:  {{type: damper, c: 300}}
+      top:   {{type: fixed}}
+    connections:
+      - [push.flange, tip.flange, part.flange_a, loss.flange_a]
+      - [part.flange_b, loss.flange_b, top.flange]
+    """, t_end=2e-3, dt=1e-5, rtol=1e-9)
+    shortening = sum(length * load / (E * area) for length, area in sections)
+    assert res["tip.x"][-1] == pytest.approx(shortening, rel=1e-4)
+    assert res["part.l"][-1] == pytest.approx(sum(length for length, _ in sections) - shortening,
+                                              rel=1e-9)

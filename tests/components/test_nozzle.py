@@ -1,11 +1,13 @@
-"""Nozzle holes: the discharge coefficient follows the lift history of D10–D13."""
+"""The nozzle: the holes' discharge coefficient follows the lift history of D10–D13 with the
+breakpoints of D11–D12, relative to the nozzle; the pressure force between needle and nozzle
+(D32, D34)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from tests.conftest import CONSTANT_FLUID, run
+from tests.conftest import CONSTANT_FLUID, E0, PREF, RHO0, run
 
 XI0, XIM, MU_D0, MU_DM, TAU = 60e-6, 250e-6, 0.5, 0.7, 0.1e-3
 MU_S = [[0.0, 0.6], [300e-6, 0.9]]  # steady curve (upper bound)
@@ -136,3 +138,146 @@ def test_sharp_holes_choke_and_their_flow_no_longer_follows_the_back_pressure():
     assert rounded["holes.mdot"][-1] == pytest.approx(plain["holes.mdot"][-1], rel=1e-9)
     assert rounded["holes.mdot"][-1] == pytest.approx(
         0.9 * area * math.sqrt(2 * rho * 75e6), rel=1e-3)
+
+
+# --- D11–D12: the breakpoints of the transient curve follow the rail pressure ---------------
+K1, K2, K3, K4 = 1.59e-12, 364e-6, 0.25e-12, 25e-6  # [m/Pa], [m], [m/Pa], [m]
+
+
+def _opening_at(p_rail: float):
+    """The needle opened along a slow ramp; mu_h follows the transient curve (D10)."""
+    return run(f"""
+    {CONSTANT_FLUID}
+    components:
+      sac:    {{type: pressure_source, p: 80 MPa}}
+      holes:  {{type: nozzle_holes, n: 7, d: 0.14 mm, p_r0: {p_rail}, K1: {K1}, K2: {K2},
+               K3: {K3}, K4: {K4}, mu_d0: {MU_D0}, mu_dM: {MU_DM}, mu_s: {MU_S}, tau: {TAU}}}
+      cyl:    {{type: pressure_source, p: 5 MPa}}
+      needle: {{type: position_source, x: [[0, 0], [0.5 ms, 0.3 mm]]}}
+    connections:
+      - [sac.port, holes.a]
+      - [holes.b, cyl.port]
+      - [holes.flange, needle.flange]
+    """, t_end=0.5e-3, dt=0.5e-6, rtol=1e-8)
+
+
+@pytest.mark.parametrize("p_rail", [80e6, 140e6])
+def test_the_sine_of_d10_peaks_at_the_xi0_of_d12(p_rail):
+    """While the needle opens mu_h is mu_d(xi): its sine part rises with a slope that vanishes
+    at xi0 = K3 p_r0 + K4 (D12), where the linear part takes over; the linear part would reach
+    mu_dM at xi_M = K1 p_r0 + K2 (D11). Read off the trajectory, not the component's outputs."""
+    res = _opening_at(p_rail)
+    xi, mu = res["holes.xi"], res["holes.mu_h"]
+    slope = np.gradient(mu, xi)
+    rising = (xi > 2e-6) & (xi < 0.3e-3)
+    # the slope of the sine falls to its minimum (the kink) at xi0
+    kink = xi[rising][np.argmin(slope[rising][: np.searchsorted(xi[rising], 0.2e-3)])]
+    assert kink == pytest.approx(K3 * p_rail + K4, abs=2e-6)
+    # the linear part: its slope gives xi_M where it would reach mu_dM
+    lin = (xi > K3 * p_rail + K4 + 10e-6) & (xi < 0.3e-3)
+    fit = np.polyfit(xi[lin], mu[lin], 1)
+    assert (MU_DM - fit[1]) / fit[0] == pytest.approx(K1 * p_rail + K2, rel=2e-3)
+
+
+def test_holes_clearance_is_relative_to_the_nozzle():
+    """Needle and nozzle moved together: the clearance, and so the coefficient, stays put."""
+    res = run(f"""
+    {CONSTANT_FLUID}
+    components:
+      sac:    {{type: pressure_source, p: 80 MPa}}
+      holes:  {{type: nozzle_holes, n: 7, d: 0.14 mm, xi0: {XI0}, mu_d0: {MU_D0}, xi_M: {XIM},
+               mu_dM: {MU_DM}, mu_s: {MU_S}, tau: {TAU}}}
+      cyl:    {{type: pressure_source, p: 5 MPa}}
+      needle: {{type: position_source, x: [[0, 100 um], [0.2 ms, 60 um]]}}
+      nozzle: {{type: position_source, x: [[0, 0], [0.2 ms, -40 um]]}}
+    connections:
+      - [sac.port, holes.a]
+      - [holes.b, cyl.port]
+      - [holes.flange, needle.flange]
+      - [holes.body, nozzle.flange]
+    """, t_end=0.2e-3, dt=1e-5, rtol=1e-8)
+    assert np.allclose(res["holes.xi"], 100e-6, atol=1e-12)
+
+
+# --- D32, D34: the pressure force between needle and nozzle --------------------------------
+D_GUIDE, D_BAND, D_SEAT = 4.0e-3, 2.6e-3, 2.4e-3
+S_N, S_S = math.pi / 4 * D_GUIDE**2, math.pi / 4 * D_SEAT**2
+NEEDLE = f"{{type: needle_pressure, d_guide: {D_GUIDE}, d_band: {D_BAND}, d_seat: {D_SEAT}}}"
+
+
+def test_a_seated_needle_opens_at_the_pressure_its_spring_balances():
+    """Textbook opening pressure of a spring-loaded needle valve: seated, the delivery pressure
+    acts on the guide section outside the sealing line and the sac pressure inside it, so the
+    needle lifts at p_D = (F0 - p_S S_S) / (S_n - S_S). The delivery pressure rises slowly."""
+    f0, p_sac = 900.0, 5e6
+    res = run(f"""
+    {CONSTANT_FLUID}
+    components:
+      feed:   {{type: pressure_source, p: [[0, 100 MPa], [2 ms, 120 MPa]]}}
+      deliv:  {{type: chamber, volume: 100 mm^3, p0: 100 MPa}}
+      sac_s:  {{type: pressure_source, p: {p_sac}}}
+      sac:    {{type: chamber, volume: 1 mm^3, p0: {p_sac}}}
+      force:  {NEEDLE}
+      needle: {{type: mass, m: 3 g}}
+      seat:   {{type: contact, k: 2e8, c: 1500, delta_t: 0.1 um}}
+      spring: {{type: spring, k: 1 kN/m, preload: {f0}}}
+      damp:   {{type: damper, c: 200}}
+      ground: {{type: fixed}}
+    connections:
+      - [feed.port, deliv.port, force.delivery]
+      - [sac_s.port, sac.port, force.sac]
+      - [force.needle, needle.flange, seat.flange_b, spring.flange_a, damp.flange_a]
+      - [seat.flange_a, spring.flange_b, damp.flange_b, ground.flange]
+    simulation: {{initialize: static}}
+    """, t_end=2e-3, dt=1e-6, rtol=1e-8)
+    p_open = (f0 - p_sac * S_S) / (S_N - S_S)
+    k = np.argmax(res["force.xi"] > 0.0)
+    assert res["deliv.p"][k] == pytest.approx(p_open, rel=2e-3)
+    assert res["force.gamma"][0] == 0
+
+
+def test_one_pressure_all_round_pushes_the_guide_section_and_does_the_work_p_dv():
+    """With the sac and the delivery chamber at one pressure the needle feels p S_n whatever
+    the band does (hydrostatics); and over a sweep through the band, with the two chambers at
+    different pressures, the force does exactly the work the pressures do on the swept
+    volumes: int F_S dxi = sum int p dV, and the nozzle takes the reaction."""
+    def sweep(p_sac):
+        return run(f"""
+        {CONSTANT_FLUID}
+        components:
+          feed:   {{type: pressure_source, p: 100 MPa}}
+          deliv:  {{type: chamber, volume: 100 mm^3, p0: 100 MPa}}
+          sac_s:  {{type: pressure_source, p: {p_sac}}}
+          sac:    {{type: chamber, volume: 1 mm^3, p0: {p_sac}}}
+          force:  {NEEDLE}
+          needle: {{type: position_source, x: [[0, -20 um], [1 ms, 20 um]]}}
+          nozzle: {{type: mass, m: 10 g}}
+          holder: {{type: spring, k: 1e8}}
+          loss:   {{type: damper, c: 1400}}
+          ground: {{type: fixed}}
+        connections:
+          - [feed.port, deliv.port, force.delivery]
+          - [sac_s.port, sac.port, force.sac]
+          - [force.needle, needle.flange]
+          - [force.nozzle, nozzle.flange, holder.flange_b, loss.flange_b]
+          - [holder.flange_a, loss.flange_a, ground.flange]
+        simulation: {{initialize: static}}
+        """, t_end=1e-3, dt=2e-6, rtol=1e-9)
+
+    same = sweep(100e6)
+    assert np.allclose(same["force.F_S"], 100e6 * S_N, rtol=1e-9)
+    res = sweep(10e6)
+    xi, force = res["force.xi"], res["force.F_S"]
+    work = np.sum(0.5 * (force[1:] + force[:-1]) * np.diff(xi))
+    # the chambers' fluid volumes change by the needle's swept volumes only
+    swept = {"sac": res["node[sac_s.port].m"], "delivery": res["node[feed.port].m"]}
+    p_of = {"sac": 10e6, "delivery": 100e6}
+    rho = {port: RHO0 * math.exp((p_of[port] - PREF) / E0) for port in p_of}
+    volume_work = sum(p_of[port] * (swept[port][-1] - swept[port][0]) / rho[port] for port in p_of)
+    assert work == pytest.approx(volume_work, rel=1e-5)  # (trapezoid over 500 steps)
+    assert work > 0
+    # and the band moved from p_D to p_S: the force fell by (p_D - p_S) S_band as it opened
+    s_band = math.pi / 4 * (D_BAND**2 - D_SEAT**2)
+    assert force[0] - force[-1] == pytest.approx(90e6 * s_band, rel=1e-9)
+    # Newton's third law: the nozzle, held by its spring, is pushed down by F_S
+    assert res["nozzle.x"][-1] == pytest.approx(-force[-1] / 1e8, rel=1e-4)
