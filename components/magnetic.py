@@ -178,10 +178,11 @@ class Solenoid(_Compliant):
     ``saturation_mmf``) over its own flux tube: A1, A2 for the axial gaps, pi d t for the
     radial ones. Above B* a branch adds l_sat (B - B*)/mu0 of MMF, so its flux stays near
     B* A_j (D29: "being mu0 negligible with respect to mu"; at an injector's currents the
-    limit is nearly hard for any l_sat of a centimetre or more); the branch fluxes Phi2, Phi3 are then unknowns of Kirchhoff's laws
-    of the circuit. The paper gives neither the iron length in saturation (l_sat) nor the iron
-    areas of the radial branches; the areas taken are those of the gaps. Without B_sat the
-    flux divides as the reluctances say. L is the small-signal inductance of the gaps.
+    limit is nearly hard for any l_sat of a centimetre or more); the branch fluxes Phi2, Phi3
+    are then unknowns of Kirchhoff's laws of the circuit. The paper gives neither the iron
+    length in saturation (l_sat) nor the iron areas of the radial branches; the areas taken
+    are those of the gaps. Without B_sat the flux divides as the reluctances say. L is the
+    small-signal inductance of the gaps.
     Table 3 gives N = 32, B* = 2.5 T, t3 = 0.65 mm, t4 = 1.5 mm, t5 = 0.05 mm (t read as the
     axial length of the radial gap, as D25 needs; the text calls it the radial thickness); the
     rest of the geometry is not in the paper.
