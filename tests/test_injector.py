@@ -1,5 +1,6 @@
 """The solenoid common-rail injector end to end: summary, mass balance, injection map,
-lift against rail pressure, body deformation, pilot and main, sweeps.
+lift against rail pressure (calibrated at 140 MPa; the parts' share by hand from D41),
+body deformation, pilot and main, sweeps.
 
 Each injector event takes a second or two; the runs here are the few that show each point.
 """
@@ -88,24 +89,41 @@ def test_injection_map_rises_with_et_and_rail_pressure(injection_map):
     assert 20 < volume[(140e6, 800e-6)] < 100
 
 
-def test_maximum_lift_grows_with_rail_pressure_at_the_slope_of_d11(injector):
-    lifts = [event(injector, t_end=5e-3, **{"rail.p": p, "driver.ET": "2.2 ms"})[1].needle_lift
-             for p in ("80 MPa", "160 MPa")]
-    slope = (lifts[1] - lifts[0]) / 80  # [m/MPa]
-    assert slope == pytest.approx(1.59e-6, rel=0.10)   # K1 = 1.59 um/MPa
-    assert lifts[0] == pytest.approx(364e-6 + 80 * 1.59e-6, rel=0.05)  # D11 at 80 MPa
+STIFF_BODY = {"inj.piston.k_body": "1e11 N/m", "inj.valve.body_c.k": "1e11 N/m"}
 
 
-def test_body_compliance_raises_the_maximum_lift_by_the_papers_share(injector):
-    """With the needle on its stop (long ET), the injector body's stretch adds about
-    0.41 um/MPa to the maximum lift (the paper's body share of K1)."""
-    on = {"driver.ET": "1.8 ms", "rail.p": "140 MPa"}
-    off = {**on, "inj.piston.k_body": "1e11 N/m", "inj.valve.body_c.k": "1e11 N/m"}
-    with_body = event(injector, t_end=5e-3, **on)[1]
-    stiff_body = event(injector, t_end=5e-3, **off)[1]
-    share = (with_body.needle_lift - stiff_body.needle_lift) / 140  # [m/MPa]
-    assert share == pytest.approx(0.41e-6, rel=0.3)
-    assert with_body.volume > stiff_body.volume  # a higher lift injects more
+def at_rest_on_the_stops(circuit, rail, **overrides):
+    """Needle-seat clearance and pin lift with both resting on their stops (ET 2.2 ms)."""
+    res = injnet.simulate(circuit, t_end=3e-3, overrides={"rail.p": rail, "driver.ET": "2.2 ms",
+                                                          **overrides})
+    k = np.searchsorted(res.time, 2.35e-3)
+    return res["inj.nozzle.holes.xi"][k], res["inj.valve.pin.x"][k]
+
+
+def test_the_stop_chain_is_calibrated_at_140_mpa(injector):
+    """The stroke and k_B were set at 140 MPa from D11's clearance there and the body's share
+    of it (0.41 um/MPa), k_Bc from the valve's -0.06 um/MPa (a calibration, pinned here)."""
+    xi, pin = at_rest_on_the_stops(injector, "140 MPa")
+    xi_rigid, pin_rigid = at_rest_on_the_stops(injector, "140 MPa", **STIFF_BODY)
+    assert xi == pytest.approx(364e-6 + 1.59e-6 * 140, abs=0.5e-6)
+    assert (xi - xi_rigid) / 140 == pytest.approx(0.41e-6, rel=0.01)
+    assert (pin - pin_rigid) / 140 == pytest.approx(-0.06e-6, rel=0.01)
+
+
+def test_with_a_rigid_body_the_lift_grows_at_the_compliance_of_the_parts_d41(injector):
+    """Statics of the stop chain by hand: resting on its stop, the needle's pressure force
+    (the guide section S_n times the delivery pressure, sac and delivery nearly equal at full
+    lift) squeezes piston and needle (D41, their sections), the contacts piston-needle and at
+    the stop, and pulls the nozzle down (D32, its D41 stiffness); the clearance grows by their
+    series compliance times S_n per pascal. Within 5 % (the flow's pressure losses)."""
+    steel = 2.1e11
+    piston = 15e-3 / (steel * 13.53e-6) + 30e-3 / (steel * 7.07e-6)
+    needle = 10e-3 / (steel * 7.07e-6) + 12e-3 / (steel * 12.57e-6) + 12e-3 / (steel * 6.16e-6)
+    nozzle = 20e-3 / (steel * 25.92e-6)
+    compliance = piston + needle + 1 / 5e8 + 1 / 1e9 + nozzle
+    s_n = np.pi / 4 * 4.0e-3**2
+    low, high = (at_rest_on_the_stops(injector, p, **STIFF_BODY)[0] for p in ("80 MPa", "160 MPa"))
+    assert (high - low) / 80e6 == pytest.approx(compliance * s_n, rel=0.05)
 
 
 @pytest.mark.parametrize("rail, paper_loss", [("140 MPa", 0.043), ("80 MPa", 0.036)])
@@ -114,7 +132,7 @@ def test_leaving_body_deformation_out_underestimates_the_volume_as_in_the_paper(
     """Dongiovanni & Coppo: without the body springs k_B, k_Bc the model injects 4.3 % (140 MPa)
     and 3.6 % (80 MPa) less at ET 1230 us. Same order within a factor 2 (and the same sign)."""
     on = {"driver.ET": "1.23 ms", "rail.p": rail}
-    off = {**on, "inj.piston.k_body": "1e11 N/m", "inj.valve.body_c.k": "1e11 N/m"}
+    off = {**on, **STIFF_BODY}
     with_body = event(injector, t_end=5e-3, **on)[1].volume
     stiff_body = event(injector, t_end=5e-3, **off)[1].volume
     assert 1 - stiff_body / with_body == pytest.approx(paper_loss, rel=0.5)
@@ -178,9 +196,10 @@ def test_a_failing_run_is_reported_in_its_row(injector):
     assert "static initialisation" in rows[1]["error"]
 
 
-def test_piezo_injector_matches_the_papers_figures():
+def test_piezo_injector_keeps_the_papers_figures_it_was_calibrated_to():
     """The piezo paper: poppet (needle) lift ~0.22 mm, an event of ~1 ms, peak fuel mass flow
-    of the order of 0.055 kg/s and volume flow 0.0625 L/s."""
+    of the order of 0.055 kg/s (the model's stop, drive and holes were set from these: a
+    calibration pinned here, not a validation)."""
     circuit = injnet.load_circuit(MODELS / "piezo_injector.yaml")
     results = injnet.simulate(circuit)
     s = summarize(circuit, results)

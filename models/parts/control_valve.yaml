@@ -3,18 +3,22 @@
 # (2 DOF, D38–D40), the D26 magnetic circuit (solenoid), the valve spring, the pin's stop and
 # its holder on the body compliance k_Bc (D41, the valve's -0.06 um/MPa).
 #
-# FROM THE PAPER: N = 32 turns, t3/t4/t5 = 0.65/1.5/0.05 mm, B* = 2.5 T (Table 3).
-# CHOSEN (see models/solenoid_injector.yaml for the reasons): air gaps 185 um at rest (133 uH
-# with the valve closed; Table 3: 134 uH computed, 137 uH measured), armature 2.5 g, pin with
-# ball 1.5 g, stroke 80 um, valve spring 35 N + 20 kN/m, armature spring 5 N + 5 kN/m with
-# 5 N s/m fuel drag, ball 0.9 mm on a 120 deg seat with a 0.5 mm bore, valve chamber 2 mm3;
-# holder: k_Bc 5e7 N/m under a 3 mm2 pressure load, 0.7 of critical damping.
+# FROM THE PAPER: N = 32 turns, t3/t4/t5 = 0.65/1.5/0.05 mm, B* = 2.5 T in every branch
+# (Table 3, D28–D29).
+# CALIBRATED: air gaps 185 um at rest, to Table 3's 134 uH with the valve closed (133 uH; 137 uH
+# measured at 5 kHz); the holder's stiffness k_Bc to the valve's -0.06 um/MPa at 140 MPa only
+# (Fig. 12b: the stroke at rest on its stop, with the body against a rigid one).
+# CHOSEN (see models/solenoid_injector.yaml for the reasons): armature 2.5 g, pin with ball
+# 1.5 g, stroke 80 um, valve spring 35 N + 20 kN/m, armature spring 5 N + 5 kN/m with 5 N s/m
+# fuel drag, ball 0.9 mm on a 120 deg seat with a 0.5 mm bore, valve chamber 2 mm3; the
+# holder's pressure load on 3 mm2, 0.7 of critical damping; 20 mm of iron in saturation per
+# branch (not in the paper).
 circuit: control_valve
 description: control valve (ball, pin, armature) with its solenoid
 parameters:
   stroke: {default: 80 um, description: pin stroke to its stop, min: 0}
   spring_preload: {default: 35 N, description: valve spring preload}
-  air_gap: {default: 185 um, description: solenoid air gaps with the armature at rest, min: 0}
+  air_gap: {default: 185 um, description: "solenoid air gaps with the armature at rest (calibrated: [Table3-L, Table3-L-measured])", min: 0}
   p_start: {default: 140 MPa, description: initial pressure of the valve chamber}
 ports:
   inlet: vch.port            # the valve chamber, fed through hole A (hydraulic)
@@ -52,7 +56,7 @@ components:
   valve_spring: {type: spring, k: 20 kN/m, preload: "@spring_preload"}
   pin_stop:     {type: contact, gap: "@stroke", k: 1e8 N/m, c: 600 N*s/m, delta_t: 0.5 um}
   valve_holder: {type: mass, m: 1 g}
-  body_c:       {type: spring, k: 5e7 N/m}
+  body_c:       {type: spring, k: 4.14e7 N/m}  # calibrated: [Fig12b-140]
   body_c_loss:  {type: damper, c: 300 N*s/m}
   stretch_c:    {type: piston, D_p: 1.954 mm, orientation: -1}
   stator:       {type: fixed}

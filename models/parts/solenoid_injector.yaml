@@ -5,8 +5,12 @@
 # nozzle (parts/nozzle.yaml), and the leakages R_P, R_n into C_T and back through R_T.
 # The driver stays outside (it is the ECU's): connect it to the pins p and n.
 #
-# FROM THE PAPER: Z 249 um, A 280 um (Table 1); cd(Z) 0.69, cd(A) 0.67 set from Table 1's
-# measured flows (5.3, 6.5 cm3/s at 10 MPa drop, 4 MPa back pressure): a calibration.
+# FROM THE PAPER: holes Z and A through D5–D9 (cavitating_orifice) with Table 1's diameters
+# (249, 280 um), inlet radii (r/d 0.22, 0.23) and inlet losses (K_I 0.034, 0.033).
+# CALIBRATED: the hole lengths l_z, l_a (not in the text) to Table 1's measured flows, 5.3 and
+# 6.5 cm3/s, read as 10 MPa upstream against 4 MPa back pressure (a 6 MPa drop): 1.70 and
+# 2.70 mm. Read as a 10 MPa drop (14 MPa upstream), the same flows need holes 8.3 and 10.8 mm
+# long (l/d 33 and 38), which no control-valve piece has; docs/validation.md shows both.
 # CHOSEN (public orders of magnitude for CRI injectors, see models/solenoid_injector.yaml):
 # inlet 150 mm3, duct 80 mm x 2 mm (5 mm wall), delivery chamber 120 mm3, control volume
 # 40 + 4 mm3 split by R_AZ, C_T 1 cm3, R_T 1 mm; leaks: 2.5 um annuli (piston guide
@@ -14,10 +18,12 @@
 circuit: solenoid_injector_assembly
 description: solenoid common-rail injector without its driver
 parameters:
-  p_start: {default: 140 MPa, description: initial pressure inside the injector (rail)}
+  p_start: {default: 140 MPa, description: "initial pressure inside the injector: the rail's, also the reference rail pressure p_r0 of D11-D12"}
   p_back: {default: 4 MPa, description: initial sac pressure (cylinder or rate meter)}
   d_z: {default: 249 um, description: feed hole Z diameter (Table 1), min: 0}
   d_a: {default: 280 um, description: discharge hole A diameter (Table 1), min: 0}
+  l_z: {default: 1.704 mm, description: "feed hole Z length (calibrated: [Table1-Z])", min: 0}
+  l_a: {default: 2.696 mm, description: "discharge hole A length (calibrated: [Table1-A])", min: 0}
   n_holes: {default: 7, description: nozzle holes, min: 1}
   d_hole: {default: 0.14 mm, description: nozzle hole diameter, min: 0}
 ports:
@@ -30,25 +36,25 @@ components:
   inlet:   {type: chamber, volume: 150 mm^3, p0: "@p_start"}
   duct:    {type: pipe, L: 80 mm, d: 2 mm, N: 5, wall_thickness: 5 mm, p0: "@p_start"}
   gallery: {type: chamber, volume: 120 mm^3, p0: "@p_start"}
-  z:       {type: orifice, d: "@d_z", cd: 0.69}
+  z:       {type: cavitating_orifice, d: "@d_z", l: "@l_z", r_d: 0.22, K_I: 0.034}
   cv_z:    {type: chamber, volume: 40 mm^3, p0: "@p_start"}
   cv_a:    {type: chamber, volume: 4 mm^3, p0: "@p_start"}
-  a:       {type: orifice, d: "@d_a", cd: 0.67}
+  a:       {type: cavitating_orifice, d: "@d_a", l: "@l_a", r_d: 0.23, K_I: 0.033}
   valve:   {type: subcircuit, file: control_valve.yaml, p_start: "@p_start"}
   c_t:     {type: chamber, volume: 1 cm^3, p0: 1 bar}
   r_t:     {type: orifice, d: 1 mm, cd: 0.7}
   piston:  {type: subcircuit, file: needle_piston.yaml}
   nozzle:  {type: subcircuit, file: nozzle.yaml, p_start: "@p_back", n_holes: "@n_holes",
-            d_hole: "@d_hole"}
+            d_hole: "@d_hole", p_rail: "@p_start"}
   r_p:     {type: laminar_leak, d: 4.15 mm, gap: 2.5 um, length: 10 mm}
   r_n:     {type: laminar_leak, d: 4.0 mm, gap: 2.5 um, length: 8 mm}
 connections:
   - [inlet.port, duct.a, z.a, r_p.a, piston.body_load, valve.body_load]
-  - [duct.b, gallery.port, nozzle.gallery, r_n.a, piston.gallery]
+  - [duct.b, gallery.port, nozzle.gallery, r_n.a]
   - [z.b, cv_z.port, piston.cv_z]
   - [piston.cv_a, cv_a.port, a.a]
   - [a.b, valve.inlet]
-  - [valve.outlet, c_t.port, r_t.a, r_p.b, r_n.b]
+  - [valve.outlet, c_t.port, r_t.a, r_p.b, r_n.b, piston.tank_side]
   - [piston.needle, nozzle.needle]
   - [piston.ground, valve.ground]
 report:
