@@ -4,9 +4,12 @@
 # annular leaks (P26), fluid pistons (P4–P5), stops with the P6 ramp.
 #
 # FROM THE PAPER: the structure (rail -> tee -> gallery and valve path with inlet orifice;
-# stack, ball poppet with conical seat, fluid pistons, annular leakage, orifices); its results,
-# which the parameters below are chosen to reproduce and which the validation record compares:
-# needle lift ~0.22 mm, event ~1 ms, peak mass flow ~0.055 kg/s (density ~0.88 kg/L).
+# stack, ball poppet with conical seat, fluid pistons, annular leakage, orifices).
+# CALIBRATED (marked on their lines; the validation record labels those rows calibrated): the
+# needle stop at the paper's lift 0.22 mm, the drive's hold time to its event of ~1 ms, the
+# nozzle holes to its peak mass flow ~0.055 kg/s (and so its volume flow, 0.0625 L/s at its
+# density 0.88 kg/L). Nothing was tuned to its other figure, the poppet's peak closing speed
+# over its peak opening speed (875 over 400, whatever the unit), which the record predicts.
 # CHOSEN (the paper gives no dimensions; typical of piezo servo injectors, stated here):
 #   rail 160 MPa, rail throttle 1.2 mm; line 300 mm x 2.4 mm, inlet duct 80 mm x 2 mm
 #   stack: 360 layers of 80 um, 7 x 7 mm, d33 600 pm/V, E 50 GPa, C 5 uF (free stroke 32 um
@@ -36,7 +39,8 @@ components:
   c_t:     {type: chamber, volume: 1 cm^3, p0: 1 bar}
   r_t:     {type: orifice, d: 1 mm, cd: 0.7}
   tank:    {type: tank, p: 1 bar}
-  drive:   {type: voltage_pulse, V_max: 150 V, t_start: 0.1 ms, t_rise: 0.1 ms, t_hold: 0.4 ms,
+  drive:   {type: voltage_pulse, V_max: 150 V, t_start: 0.1 ms, t_rise: 0.1 ms,
+            t_hold: 0.4 ms,  # calibrated: [piezo-duration]
             t_fall: 0.1 ms}
   wire:    {type: resistor, R: 2 ohm}
   gnd:     {type: ground}
@@ -53,7 +57,7 @@ components:
   needle_spring: {type: spring, k: 30 kN/m, preload: 50 N}
   guide:    {type: piston, D_p: 4.0 mm, D_r: 2.5 mm}
   seat_face: {type: piston, D_p: 2.5 mm}
-  top_stop: {type: contact, gap: 0.22 mm, k: 1e8 N/m, c: 500 N*s/m, delta_t: 0.5 um}
+  top_stop: {type: contact, gap: 0.22 mm, k: 1e8 N/m, c: 500 N*s/m, delta_t: 0.5 um}  # calibrated: [piezo-lift]
   fuel_drag: {type: damper, c: 5 N*s/m}
   body:     {type: fixed}
   seat:   {type: cone_poppet, D_seat: 2.5 mm, alpha: 30 deg, cd: 0.85, pressure_force: 0,
@@ -61,8 +65,8 @@ components:
   sac:    {type: chamber, volume: 0.4 mm^3, p0: "@cyl.p"}
   holes:
     type: nozzle_holes
-    n: 8
-    d: 0.14 mm
+    n: 8        # calibrated: [piezo-peak-mass, piezo-peak-volume]
+    d: 0.14 mm  # calibrated: [piezo-peak-mass, piezo-peak-volume]
     l: 1 mm
     xi0: 60 um
     mu_d0: 0.55
