@@ -181,8 +181,8 @@ class CavitatingOrifice(FlowPath):
     Re = U d/nu of the mean hole velocity U = mu sqrt(2|dp|/rho). D5 is solved for U in its
     energy form U_i^2 = (K_I + 1) U^2 + f (l/d) U^2 (U_i the ideal velocity sqrt(2|dp|/rho)),
     which stays regular as the flow vanishes (laminar there: U proportional to dp);
-    mu = U / U_i. The unknown is U / sqrt(U_i^2 + 1 m^2/s^2), of order mu in flow and small at
-    rest, so that Newton starts near its root in both.
+    mu = U / U_i. Newton starts from U = 100 m/s, the order of an injector hole's jet; from
+    above, on this convex residual, it converges to the one root.
     Vena contracta: 1/mu_vc^2 = 1/0.61^2 - 11.4 r/d (D7), capped at mu_vc = 1. Its pressure
     p_vc = p_u - (rho/2)(Q/(mu_vc A))^2 = p_u - (mu/mu_vc)^2 |dp| (D8); below the vapour
     pressure the hole chokes: mu = mu_vc sqrt((p_u - p_v)/(p_u - p_d)) (D9), which meets D5
@@ -208,9 +208,8 @@ class CavitatingOrifice(FlowPath):
                     optional=True)
     mu = Variable("1", "discharge coefficient in use (D5 or D9)")
     mu_d5 = Variable("1", "non-cavitating discharge coefficient (D5)")
-    U = Variable("m/s", "mean hole velocity of the non-cavitating flow (D5)", nominal=100.0)
-    w = Unknown("1", "D5's unknown: U / sqrt(U_i^2 + 1 m^2/s^2), near mu in flow, small at rest",
-                start=0.7, nominal=10.0)
+    U = Unknown("m/s", "mean hole velocity of the non-cavitating flow (D5)", nominal=100.0,
+                start=100.0)
     mu_vc = Variable("1", "vena contracta area ratio (D7)")
     p_vc = Variable("Pa", "vena contracta pressure (D8)", nominal=1e7)
     cavitating = Variable("1", "1 when the hole is choked (D9), else 0")
@@ -224,8 +223,7 @@ class CavitatingOrifice(FlowPath):
         # D5 with D6 in its energy form, ideal head = inlet + kinetic + wall friction, written
         # odd and increasing in U so that its one root is the positive one; f is the larger of
         # 64/Re and 0.316 Re^-0.25 (D6)
-        u = s.w * ca.sqrt(ideal_velocity**2 + 1.0)
-        s.U = u
+        u = s.U
         friction = ca.fmax(64 * nu / s.d, 0.316 * (s.d / nu) ** -0.25 * ca.fabs(u) ** 0.75) * s.l / s.d
         # (over the ideal head, + 1 m^2/s^2 to stay finite at rest: a scaling only)
         s.residual(((k_inlet + 1) * u * ca.fabs(u) + friction * u - ideal_velocity**2)
