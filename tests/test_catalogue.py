@@ -51,6 +51,7 @@ EXAMPLES = {
     "cavitating_orifice": {"d": "0.2 mm", "l": "1 mm", "r_d": 0.1},
     "nozzle_holes": {"n": 6, "d": "0.14 mm", "xi0": "50 um", "mu_d0": 0.5, "xi_M": "0.25 mm",
                      "mu_dM": 0.7, "mu_s": [["0 mm", 0.6], ["0.3 mm", 0.8]], "tau": "0.1 ms"},
+    "needle_pressure": {"d_guide": "4 mm", "d_band": "2.6 mm", "d_seat": "2.4 mm"},
     "piezo_stack": {"N": 300, "t": "80 um", "A": "49 mm^2", "d33": 6e-10, "E": "50 GPa",
                     "C": "5 uF", "c": 2000},
     "voltage_pulse": {"V_max": 10, "t_rise": 1e-5, "t_hold": 1e-5, "t_fall": 1e-5},
