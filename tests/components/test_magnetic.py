@@ -25,11 +25,14 @@ def reluctance(gap: float) -> float:
     return r1 + 1 / (1 / r2 + 1 / (r5 + r34))
 
 
-def held(extra: str = "", volts: float = 12.0, t_end: float = 3e-3):
+def held(extra: str = "", volts: float = 12.0, t_end: float = 3e-3, gap: float = 220e-6,
+         dt: float = 1e-6):
+    """The solenoid with its armature held at ``gap``, a voltage step applied."""
+    geometry = ", ".join(f"{k}: {v}" for k, v in {**GEOMETRY, "g10": gap, "g20": gap}.items())
     return run(f"""
     components:
       supply: {{type: voltage_source, V: [[0, 0], [1 us, {volts}]]}}
-      coil:   {SOLENOID}{extra}}}
+      coil:   {{type: solenoid, {geometry}{extra}}}
       gnd:    {{type: ground}}
       arm:    {{type: fixed}}
       stator: {{type: fixed}}
@@ -38,7 +41,7 @@ def held(extra: str = "", volts: float = 12.0, t_end: float = 3e-3):
       - [coil.n, supply.n, gnd.pin]
       - [coil.flange_a, arm.flange]
       - [coil.flange_b, stator.flange]
-    """, t_end=t_end, dt=1e-6, rtol=1e-8)
+    """, t_end=t_end, dt=dt, rtol=1e-8)
 
 
 def test_held_armature_has_the_hand_computed_inductance_and_time_constant():
@@ -92,17 +95,19 @@ def test_drive_cycle_closes_the_gap_and_balances_energy():
     assert work > 0
 
 
-def test_flux_tubes_assembled_by_hand_give_the_same_inductance():
+def tubes(volts: float, extra: str = "", gap: str = "220 um", t_end: float = 12e-3):
+    """The D26 circuit assembled from separate flux tubes (each its own saturation, the same
+    convention as the solenoid), the armature held at ``gap``."""
     g = GEOMETRY
-    res = run(f"""
+    return run(f"""
     components:
-      supply: {{type: voltage_source, V: [[0, 0], [1 us, 12]]}}
+      supply: {{type: voltage_source, V: [[0, 0], [1 us, {volts}]]}}
       wind:   {{type: coil, N: 32, R: 0.3}}
-      gap1:   {{type: axial_gap, A: {g['A1']}, g0: 220 um}}
-      gap2:   {{type: axial_gap, A: {g['A2']}, g0: 220 um}}
-      r3:     {{type: radial_gap, d_e: {g['d3_e']}, d_i: {g['d3_i']}, t: {g['t3']}}}
-      r4:     {{type: radial_gap, d_e: {g['d4_e']}, d_i: {g['d4_i']}, t: {g['t4']}}}
-      r5:     {{type: radial_gap, d_e: {g['d5_e']}, d_i: {g['d5_i']}, t: {g['t5']}}}
+      gap1:   {{type: axial_gap, A: {g['A1']}, g0: {gap}{extra}}}
+      gap2:   {{type: axial_gap, A: {g['A2']}, g0: {gap}{extra}}}
+      r3:     {{type: radial_gap, d_e: {g['d3_e']}, d_i: {g['d3_i']}, t: {g['t3']}{extra}}}
+      r4:     {{type: radial_gap, d_e: {g['d4_e']}, d_i: {g['d4_i']}, t: {g['t4']}{extra}}}
+      r5:     {{type: radial_gap, d_e: {g['d5_e']}, d_i: {g['d5_i']}, t: {g['t5']}{extra}}}
       gnd:    {{type: ground}}
       mgnd:   {{type: magnetic_ground}}
       arm:    {{type: fixed}}
@@ -116,7 +121,12 @@ def test_flux_tubes_assembled_by_hand_give_the_same_inductance():
       - [gap2.m_n, r3.m_n, r4.m_n, wind.m_n, mgnd.m]
       - [gap1.flange_a, gap2.flange_a, arm.flange]
       - [gap1.flange_b, gap2.flange_b, stator.flange]
-    """, t_end=12e-3, dt=1e-5, rtol=1e-8)
+    """, t_end=t_end, dt=1e-5, rtol=1e-8)
+
+
+def test_flux_tubes_assembled_by_hand_give_the_same_inductance():
+    g = GEOMETRY
+    res = tubes(12.0)
     phi = res["wind.Phi"][-1]
     assert phi == pytest.approx(32 * 40.0 / reluctance(220e-6), rel=1e-6)  # N i / R
     # the gap force is the energy-method value Phi^2 / (2 mu0 A)
@@ -132,35 +142,9 @@ def test_saturation_holds_the_flux_near_b_star_times_the_limiting_area():
     assert saturated["coil.i"][-1] == pytest.approx(100.0, rel=1e-3)  # same current, u / R
 
 
-def _tubes(extra: str, gap: str) -> str:
-    """The D26 circuit assembled from flux tubes (each its own saturation, same convention)."""
-    g = GEOMETRY
-    return f"""
-      wind:   {{type: coil, N: 32, R: 0.3}}
-      gap1:   {{type: axial_gap, A: {g['A1']}, g0: {gap}{extra}}}
-      gap2:   {{type: axial_gap, A: {g['A2']}, g0: {gap}{extra}}}
-      r3:     {{type: radial_gap, d_e: {g['d3_e']}, d_i: {g['d3_i']}, t: {g['t3']}{extra}}}
-      r4:     {{type: radial_gap, d_e: {g['d4_e']}, d_i: {g['d4_i']}, t: {g['t4']}{extra}}}
-      r5:     {{type: radial_gap, d_e: {g['d5_e']}, d_i: {g['d5_i']}, t: {g['t5']}{extra}}}
-      mgnd:   {{type: magnetic_ground}}"""
-
-
 def attracted(extra: str = "") -> dict:
     """The armature held near the stator (100 um gaps) at 17 A, an injector's peak current."""
-    geometry = ", ".join(f"{k}: {v}" for k, v in {**GEOMETRY, "g10": 100e-6, "g20": 100e-6}.items())
-    return run(f"""
-    components:
-      supply: {{type: voltage_source, V: [[0, 0], [1 us, 5.1]]}}
-      coil:   {{type: solenoid, {geometry}{extra}}}
-      gnd:    {{type: ground}}
-      arm:    {{type: fixed}}
-      stator: {{type: fixed}}
-    connections:
-      - [supply.p, coil.p]
-      - [coil.n, supply.n, gnd.pin]
-      - [coil.flange_a, arm.flange]
-      - [coil.flange_b, stator.flange]
-    """, t_end=6e-3, dt=1e-5, rtol=1e-8)
+    return held(extra, volts=5.1, t_end=6e-3, gap=100e-6, dt=1e-5)
 
 
 def test_every_branch_saturates_on_its_own_flux_tube():
@@ -180,26 +164,11 @@ def test_every_branch_saturates_on_its_own_flux_tube():
         assert abs(flux) / areas[j] < 1.01 * b_star, j
     assert (linear["coil.Phi"][-1] - linear["coil.Phi2"][-1]) / areas["5"] > 3 * b_star
     assert linear["coil.F"][-1] < 2 * saturated["coil.F"][-1]  # both negative: attraction
-    tubes = run(f"""
-    components:
-      supply: {{type: voltage_source, V: [[0, 0], [1 us, 5.1]]}}
-      gnd:    {{type: ground}}{_tubes(", B_sat: 2.5, l_sat: 20 mm", "100 um")}
-      arm:    {{type: fixed}}
-      stator: {{type: fixed}}
-    connections:
-      - [supply.p, wind.p]
-      - [wind.n, supply.n, gnd.pin]
-      - [wind.m_p, gap1.m_p]
-      - [gap1.m_n, gap2.m_p, r5.m_p]
-      - [r5.m_n, r3.m_p, r4.m_p]
-      - [gap2.m_n, r3.m_n, r4.m_n, wind.m_n, mgnd.m]
-      - [gap1.flange_a, gap2.flange_a, arm.flange]
-      - [gap1.flange_b, gap2.flange_b, stator.flange]
-    """, t_end=6e-3, dt=1e-5, rtol=1e-8)
-    assert tubes["wind.Phi"][-1] == pytest.approx(phi, rel=1e-6)
-    assert tubes["gap2.Phi"][-1] == pytest.approx(phi2, rel=1e-6)
+    tubes_ = tubes(5.1, ", B_sat: 2.5, l_sat: 20 mm", "100 um", t_end=6e-3)
+    assert tubes_["wind.Phi"][-1] == pytest.approx(phi, rel=1e-6)
+    assert tubes_["gap2.Phi"][-1] == pytest.approx(phi2, rel=1e-6)
     force = -saturated["coil.F"][-1]
-    assert force == pytest.approx(-(tubes["gap1.F"][-1] + tubes["gap2.F"][-1]), rel=1e-6)
+    assert force == pytest.approx(-(tubes_["gap1.F"][-1] + tubes_["gap2.F"][-1]), rel=1e-6)
     assert force < b_star**2 * (g["A1"] + g["A2"]) / (2 * MU0)
 
 
