@@ -175,7 +175,7 @@ def test_labels_carry_key_parameters_in_engineering_units():
     assert "volume 40 mm³" in scene.symbols["cv_z"].label
     assert scene.symbols["cv_z"].kind == "chamber_gauge"  # the reported control-volume pressure
     assert "k 30 kN/m" in scene.symbols["needle_spring"].label
-    assert "m 3 g" in scene.symbols["needle"].label
+    assert "m 1.5 g" in scene.symbols["needle"].label  # the needle's tip half (D41)
 
 
 @pytest.mark.parametrize("value, unit, text", [
