@@ -388,7 +388,9 @@ def test_draw_expand_from_the_command_line(tmp_path, capsys):
     assert main(["draw", model, "-o", str(tmp_path / "a.svg")]) == 0
     assert "8 symbols, 7 nodes" in capsys.readouterr().out
     assert main(["draw", model, "--expand", "-o", str(tmp_path / "b.svg")]) == 0
-    assert "54 symbols" in capsys.readouterr().out
+    # fully open, every leaf part of the circuit is a symbol of its own
+    leaves = len(load_circuit(MODELS / "solenoid_injector.yaml").components)
+    assert f"{leaves} symbols" in capsys.readouterr().out
     assert main(["draw", model, "--expand", "inj", "-o", str(tmp_path / "c.svg")]) == 0
     assert "21 symbols" in capsys.readouterr().out
     assert main(["draw", model, "--expand", "injx", "-o", str(tmp_path / "d.svg")]) == 1

@@ -145,9 +145,13 @@ def _flow_edges(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Seque
         if "n" in (u[0], v[0]):
             (c, port), = data["ports"].items()
             net = v if c == u else u
+            if not sense(c, port):  # a block's storage face: no flow passes it
+                continue
             flow.add_edge(*((c, net) if sense(c, port) > 0 else (net, c)))
             continue
         su, sv = sense(u, data["ports"][u]), sense(v, data["ports"][v])
+        if not (su and sv):
+            continue
         if su == sv:  # both enter (a chamber on an inlet) or both leave: the one-port first
             su = 1 if len(nodes[u[1]].flow) == 1 else -sv
         flow.add_edge(*((u, v) if su > 0 else (v, u)))
@@ -160,7 +164,7 @@ def _oriented_flow(graph: nx.MultiGraph, nodes: Mapping[str, NodeSpec], nets: Se
     goes: where the supply would not reach them, and where a node would have no way out but
     into a chamber while the part on its far side is nearer a return (a valve drawn b -> a)."""
     flipped: set[str] = set()
-    two_way = {n for n, s in nodes.items() if sorted(s.flow.values()) == [-1, 1]}
+    two_way = {n for n, s in nodes.items() if sorted(filter(None, s.flow.values())) == [-1, 1]}
     while True:
         flow = _flow_edges(graph, nodes, nets, flipped)
         supplies = [("c", n) for n, s in nodes.items() if s.supply and ("c", n) in flow]

@@ -255,8 +255,10 @@ def _block_flow(circuit: Circuit, block: str, owner: dict[str, str],
                 sets: list[list[tuple[str, str]]], ports: dict[str, str]) -> dict[str, int]:
     """The flow sense of a block's hydraulic ports {port: inner "component.port"}: a port that
     the fluid reaches from another port of the block through its parts (a -> b) is an outlet
-    (+1), one from which it reaches another an inlet (-1), any other takes its inner port's
-    sense (a volume or a piston face: -1)."""
+    (+1), one from which it reaches another an inlet (-1). Any other (a volume or a piston
+    face) is 0 beside such a through path: fluid does not pass the block there, and a flow
+    edge would close a loop with the path (a piston's tank-side face on the return node). A
+    block with no through path takes its inner ports' senses (a volume's: -1)."""
     where = {ref: k for k, refs in enumerate(sets) for ref in refs}
     inner = nx.DiGraph()
     for name, comp in circuit.components.items():
@@ -272,9 +274,11 @@ def _block_flow(circuit: Circuit, block: str, owner: dict[str, str],
             sense[p] = 1
         elif here and any(o in inner and nx.has_path(inner, node[p], o) for o in others):
             sense[p] = -1
-        else:
+    through = bool(sense)
+    for p, target in ports.items():
+        if p not in sense:
             comp, _, port = target.rpartition(".")
-            sense[p] = _flow_sense(circuit.components[comp].type_name, port)
+            sense[p] = 0 if through else _flow_sense(circuit.components[comp].type_name, port)
     return sense
 
 
