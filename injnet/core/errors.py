@@ -37,6 +37,10 @@ class SolverError(InjnetError):
     """The integrator failed; the message says when and which variables misbehaved."""
 
 
+class NotSupported(InjnetError, NotImplementedError):
+    """What the user asked for is not implemented; the message names what is missing."""
+
+
 def suggest(word: str, choices: Iterable[str]) -> str:
     """' (did you mean: a, b?)' for the closest names, or '' when nothing is close."""
     close = difflib.get_close_matches(word, list(choices), n=3, cutoff=0.5)
