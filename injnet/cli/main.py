@@ -1,5 +1,5 @@
-"""The command line: ``injnet simulate | plot | sweep | nozzle-study | check | models |
-list-components | describe``.
+"""The command line: ``injnet simulate | plot | sweep | nozzle-study | fit | export-fmu | check |
+models | list-components | describe``.
 
 Every failure prints one line, ``error: <cause>``, and exits with code 1 (2 for usage errors);
 never a traceback. Output to a reader that stops early (``| head``) ends quietly: the command
@@ -237,6 +237,69 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
         plot_traces(rows, f"{nozzle}.q", f"{nozzle}.n", args.plot, scale=1e6,
                     ylabel="injection rate [mm^3/ms]")
         print(f"wrote {args.plot}")
+    return 0
+
+
+def _pairs(flag: str, items: Sequence[str] | None, example: str) -> dict[str, str]:
+    out = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise InjnetError(f"{flag} '{item}': write {example}")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def _cmd_fit(args: argparse.Namespace) -> int:
+    from ..analysis.fit import fit
+    from ..api import split_overrides
+    from ..io.measurements import read_measurements
+
+    circuit = _load(args.file)
+    fixed = _fixed_overrides(circuit, args.set)
+    units = _pairs("--unit", args.unit, "CSVCOLUMN=UNIT, e.g. p_cv=MPa")
+    data = []
+    for item in args.data:
+        path, *sets = item.split(",")
+        point = _pairs("--data", sets, "FILE.csv,comp.param=VALUE,...")
+        split_overrides(circuit, point, "--data")
+        data.append(read_measurements(path, units, point))
+    parameters = {}
+    for item in args.fit:
+        key, _, bounds = item.partition("=")
+        parameters[key.strip()] = bounds.strip() or None
+    targets = _pairs("--target", args.target, "RESULT_COLUMN=CSVCOLUMN") or None
+    noise = _pairs("--noise", args.noise, "COLUMN=SIGMA, e.g. cv.p=0.2MPa")
+    for path in (args.out, args.write_circuit):
+        if path and not path.endswith((".yaml", ".yml")):
+            raise InjnetError(f"{path}: write the fitted values to a .yaml file")
+    result = fit(circuit, data, parameters, targets=targets, overrides=fixed, noise=noise,
+                 rtol=args.rtol)
+    print(result.text())
+    if args.out:
+        result.save(args.out)
+        print(f"wrote {args.out}")
+    if args.write_circuit:
+        print("wrote " + ", ".join(str(p) for p in result.write_circuit(args.write_circuit)))
+    if args.plot:
+        result.plot(args.plot)
+        print(f"wrote {args.plot}")
+    return 0 if result.success else 1
+
+
+def _cmd_export_fmu(args: argparse.Namespace) -> int:
+    from ..fmu import export_fmu
+
+    circuit = _load(args.file)
+    if args.set:
+        circuit = circuit.with_overrides(_fixed_overrides(circuit, args.set))
+    info = export_fmu(circuit, args.out, inputs=args.inputs or (), outputs=args.outputs,
+                      compile=not args.source_only, initialize=args.initialize)
+    kind = f"binary {info.binary} and sources" if info.binary else "sources only (no C compiler)"
+    print(f"{circuit.name}: FMI 2.0 model exchange, {info.states} states, {info.algebraic} "
+          f"algebraic unknowns solved inside, {info.parameters} parameters, "
+          f"{len(info.inputs)} inputs, {len(info.outputs)} outputs; {kind}; generated in "
+          f"{info.generate_time:.1f} s, compiled in {info.compile_time:.1f} s; wrote {info.path}")
     return 0
 
 
@@ -478,6 +541,49 @@ def build_parser() -> argparse.ArgumentParser:
                                           "file's nozzle)")
     _add_run_options(noz, "nozzle", "the injection-rate traces", "driver.ET=2ms")
     noz.set_defaults(run=_cmd_nozzle)
+    fit = sub.add_parser("fit", help="fit parameters to measured traces",
+                         description="Least-squares fit of parameters to measured traces, with "
+                                     "exact gradients from IDAS forward sensitivities.")
+    fit.add_argument("file", help=_FILE_HELP)
+    fit.add_argument("--data", action="append", required=True, metavar="FILE.csv[,COMP.PARAM=V]",
+                     help="measured CSV: a time column and measured columns, units in the "
+                          "header ('p [MPa]') or a units row; an operating point's overrides "
+                          "after commas (repeatable: several points are fitted together)")
+    fit.add_argument("--fit", action="append", required=True, metavar="COMP.PARAM[=LO:HI]",
+                     help="a parameter to fit, with bounds (default: its declared range), e.g. "
+                          "z.cd=0.5:0.9 or cv.volume=10:40mm^3 (repeatable)")
+    fit.add_argument("--target", action="append", metavar="COLUMN=CSVCOLUMN",
+                     help="match a result column to a measured column (default: same names)")
+    fit.add_argument("--unit", action="append", metavar="CSVCOLUMN=UNIT",
+                     help="the unit of a measured column, e.g. p_cv=MPa (default: the file's, "
+                          "else SI)")
+    fit.add_argument("--noise", action="append", metavar="COLUMN=SIGMA",
+                     help="the noise level of a trace, e.g. cv.p=0.2MPa (default: estimated "
+                          "from its residuals)")
+    fit.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
+                     help="a fixed value, or a starting value of a fitted one (repeatable)")
+    fit.add_argument("--rtol", type=float, help="integration tolerance (default: the file's)")
+    fit.add_argument("--out", help="write the fitted values as YAML (comp.param: value unit)")
+    fit.add_argument("--write-circuit", help="write the circuit file with the fitted values")
+    fit.add_argument("--plot", help="draw measured against fitted traces to this image")
+    fit.set_defaults(run=_cmd_fit)
+    fmu = sub.add_parser("export-fmu", help="export a circuit as an FMU (FMI 2.0)",
+                         description="Export a circuit as an FMI 2.0 model-exchange FMU: C "
+                                     "sources, and a binary when a C compiler is present.")
+    fmu.add_argument("file", help=_FILE_HELP)
+    fmu.add_argument("-o", "--out", required=True, help="the FMU file, e.g. model.fmu")
+    fmu.add_argument("--inputs", nargs="+", metavar="COMP.PARAM",
+                     help="parameters (or time tables) to make FMU inputs, e.g. a.area")
+    fmu.add_argument("--outputs", nargs="+", metavar="COLUMN",
+                     help="result columns to make FMU outputs (default: all)")
+    fmu.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
+                     help="a value to export with (the FMU parameter's start value)")
+    fmu.add_argument("--initialize", choices=("given",),
+                     help="start from the file's positions even where it asks for a static "
+                          "start (the FMU has no static initialisation)")
+    fmu.add_argument("--source-only", action="store_true",
+                     help="no binary: sources for the user's compiler only")
+    fmu.set_defaults(run=_cmd_export_fmu)
     drw = sub.add_parser("draw", help="draw a circuit as an ISO 1219 schematic",
                          description="Draw a circuit as an ISO 1219-1 fluid-power diagram.")
     drw.add_argument("file", help="circuit YAML file")
