@@ -32,7 +32,7 @@ import casadi as ca
 import numpy as np
 
 from ..compiler.dae import Model
-from ..core.errors import CircuitError, SolverError
+from ..core.errors import CircuitError, NotSupported, SolverError
 from .scaled import scale
 
 LINEAR_SOLVER = "csparse"
@@ -93,7 +93,7 @@ class Sensitivities:
         moving = [k for k, i in zip(parameters, self._ip)
                   if m.breakpoints.numel() and ca.depends_on(m.breakpoints, m.p[int(i)])]
         if moving:
-            raise NotImplementedError(
+            raise NotSupported(
                 f"{', '.join(moving)} moves an input corner (a breakpoint of a drive command or "
                 "time table): the sensitivity of a switch that moves is not integrated; fit "
                 "parameters that leave the corners in place")
