@@ -314,7 +314,11 @@ def fit(circuit: Circuit | str | Path, data: object,
     column names; default: estimated from the residuals); ``rtol`` the integration tolerance
     (default: the circuit's, else 1e-6).
     """
-    from scipy.optimize import least_squares
+    try:
+        from scipy.optimize import least_squares
+        from scipy.stats import t as student
+    except ImportError:
+        raise InjnetError("injnet fit needs scipy: pip install 'injnet[fit]'") from None
 
     from ..api import _compiled_for, load_circuit
     from ..solver.sensitivity import Sensitivities
@@ -413,8 +417,10 @@ def fit(circuit: Circuit | str | Path, data: object,
     lower = np.array([b[0] for b in bounds]) / scale
     upper = np.array([b[1] for b in bounds]) / scale
     u = start / scale
-    options = {"method": "trf", "bounds": (lower, upper), "x_scale": 1.0, "xtol": 1e-10,
-               "ftol": 1e-10, "gtol": 1e-10, "max_nfev": max_iterations}
+    # stop when a step moves the (scaled) parameters by less than 1e-6: far inside any
+    # confidence interval the data can give, and short of the integration's own noise
+    options = {"method": "trf", "bounds": (lower, upper), "x_scale": 1.0, "xtol": 1e-6,
+               "ftol": 1e-9, "gtol": 1e-9, "max_nfev": max_iterations}
     iterations, solution = 0, None
     rounds = 2 if any(t.sigma is None for pt in points for t in pt.traces) and \
         sum(len(pt.traces) for pt in points) > 1 else 1
@@ -434,8 +440,6 @@ def fit(circuit: Circuit | str | Path, data: object,
     theta = u * scale
     cov, warnings = _covariance(J_w, keys, scale, theta)
     dof = max(len(r_w) - len(keys), 1)
-    from scipy.stats import t as student
-
     t95 = float(student.ppf(0.975, dof))
     std = np.sqrt(np.clip(np.diag(cov), 0, None))
     with np.errstate(invalid="ignore", divide="ignore"):
