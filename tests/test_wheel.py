@@ -78,3 +78,10 @@ def test_the_installed_wheel_works_from_outside_the_checkout(environment, tmp_pa
                            "--out", "r.parquet"], cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 1
     assert proc.stderr.strip() == "error: Parquet files need pyarrow: pip install 'injnet[results]'"
+    (tmp_path / "m.csv").write_text("time,cv.p\n0,1.4e8\n0.001,1.3e8\n")
+    proc = subprocess.run([str(environment / "bin" / "injnet"), "fit", "control_volume", "--data",
+                           "m.csv", "--fit", "z.cd"], cwd=tmp_path, capture_output=True, text=True)
+    assert proc.stderr.strip() == "error: injnet fit needs scipy: pip install 'injnet[fit]'"
+    # the FMU's C runtime is installed with the package (a source FMU: no compiler needed)
+    assert "wrote cv.fmu" in run("injnet", "export-fmu", "control_volume", "-o", "cv.fmu",
+                                 "--source-only")
