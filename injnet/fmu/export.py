@@ -117,6 +117,9 @@ def export_fmu(circuit: Circuit | str | Path, path: str | Path, inputs: Sequence
         raise CircuitError(f"initialize: '{how}' is not 'given' or 'static'")
     circuit = _inputs_as_numbers(circuit, inputs)
     model = compile_circuit(circuit)
+    if not model.x.numel():
+        raise NotSupported(f"{circuit.name}: a circuit without states (purely algebraic) has no "
+                           "continuous states for the FMU to carry")
     s = scale(model)
     p_index = {k: i for i, k in enumerate(model.p_names)}
     for key in inputs:
