@@ -422,16 +422,23 @@ def fit(circuit: Circuit | str | Path, data: object,
     options = {"method": "trf", "bounds": (lower, upper), "x_scale": 1.0, "xtol": 1e-6,
                "ftol": 1e-9, "gtol": 1e-9, "max_nfev": max_iterations}
     iterations, solution = 0, None
-    rounds = 2 if any(t.sigma is None for pt in points for t in pt.traces) and \
-        sum(len(pt.traces) for pt in points) > 1 else 1
-    for round_ in range(rounds):
+    estimated = any(t.sigma is None for pt in points for t in pt.traces)
+    for round_ in range(2):
         solution = least_squares(lambda v: evaluate(v, False)[0], u,
                                  jac=lambda v: evaluate(v, True)[1], **options)
         iterations += int(solution.njev or 0)
         u = solution.x
-        if round_ + 1 < rounds:  # weight each trace by the noise its residuals show
-            r, _ = evaluate(u, False)
-            weights(_noise_levels(points, r, len(keys)))
+        if round_ or not estimated:
+            break
+        # weight each trace by the noise its residuals show, and fit again if that moves the
+        # relative weights of the traces by more than a quarter
+        r, _ = evaluate(u, False)
+        levels = _noise_levels(points, r, len(keys))
+        change = np.array([s * t.weight for pt, row in zip(points, levels)  # type: ignore[attr-defined]
+                           for t, s in zip(pt.traces, row)])
+        weights(levels)
+        if change.max() / change.min() < 1.25:
+            break
     assert solution is not None
     r, J = evaluate(u, True)
     sigmas = _noise_levels(points, r, len(keys))
