@@ -9,6 +9,7 @@
 
 from . import components  # noqa: E402,F401,I001  (registers the component library)
 from .api import compile, load_circuit, simulate  # noqa: A004
+from .analysis.fit import FitResult, fit
 from .compiler.dae import Model, compile_circuit
 from .core.circuit import Circuit
 from .core.errors import CircuitError, InjnetError, SolverError, StructureError
@@ -18,8 +19,8 @@ from .solver.results import Results
 from .solver.simulate import Simulator
 
 __all__ = [
-    "Circuit", "CircuitError", "CompiledCircuit", "InjnetError", "Model", "Results", "Simulator",
-    "SolverError", "StructureError", "compile", "compile_circuit", "load_circuit", "load_results",
-    "simulate",
+    "Circuit", "CircuitError", "CompiledCircuit", "FitResult", "InjnetError", "Model", "Results",
+    "Simulator", "SolverError", "StructureError", "compile", "compile_circuit", "fit",
+    "load_circuit", "load_results", "simulate",
 ]
 __version__ = "0.1.0"
