@@ -38,6 +38,7 @@ from ..core.declarations import Table
 from ..core.errors import CircuitError, InjnetError, suggest
 from ..core.units import same_dimension, to_si
 from ..io.measurements import Measurements, read_measurements
+from ..solver.sensitivity import Sensitivities
 
 #: pairs correlated beyond this cannot be told apart by the data
 CORRELATED = 0.99
@@ -210,12 +211,16 @@ def _written(value: float, unit: str) -> str:
 # --- the problem ---------------------------------------------------------------------------
 @dataclass
 class _Trace:
+    """One measured trace: its result column, the samples it has, its noise level (given, or
+    None: estimated), and the weight its residuals carry in the fit (1 / noise level)."""
+
     column: str
     measured: str
     unit: str
     mask: np.ndarray
     values: np.ndarray
     sigma: float | None
+    weight: float = 1.0
 
 
 @dataclass
@@ -225,11 +230,86 @@ class _Point:
 
     data: Measurements
     circuit: Circuit
-    sensitivities: object
+    sensitivities: Sensitivities
     p: np.ndarray
     index: np.ndarray
     traces: list[_Trace]
     settings: dict
+
+
+class _Residuals:
+    """The weighted residuals of every trace of every point, and their Jacobian, for the
+    scaled parameters u (theta = u * scale); the last evaluation is kept, since the optimiser
+    asks for the residuals and the Jacobian at the same point."""
+
+    def __init__(self, points: list[_Point], scale: np.ndarray) -> None:
+        self.points = points
+        self.scale = scale
+        self.counts = {"residuals": 0, "jacobians": 0}
+        self._memo: dict[tuple, tuple[np.ndarray, np.ndarray | None]] = {}
+        self.weigh([[t.sigma or float(np.ptp(t.values)) or 1.0 for t in pt.traces]
+                    for pt in points])
+
+    @property
+    def traces(self) -> list[_Trace]:
+        return [t for pt in self.points for t in pt.traces]
+
+    def weigh(self, levels: list[list[float]]) -> None:
+        """Weight each trace by 1 / its level."""
+        self._memo.clear()
+        for point, row in zip(self.points, levels):
+            for trace, level in zip(point.traces, row):
+                trace.weight = 1.0 / level
+
+    def __call__(self, u: np.ndarray, derivatives: bool = False
+                 ) -> tuple[np.ndarray, np.ndarray | None]:
+        key = (tuple(u), derivatives)
+        if key in self._memo:
+            return self._memo[key]
+        theta = u * self.scale
+        residuals, rows = [], []
+        for point in self.points:
+            p = point.p.copy()
+            p[point.index] = theta
+            Y, dY = point.sensitivities.run(p, point.data.times, derivatives=derivatives,
+                                            **point.settings)
+            for k, trace in enumerate(point.traces):
+                residuals.append((Y[k, trace.mask] - trace.values) * trace.weight)
+                if dY is not None:
+                    rows.append(dY[k][trace.mask] * self.scale * trace.weight)
+        self.counts["jacobians" if derivatives else "residuals"] += 1
+        out = (np.concatenate(residuals), np.vstack(rows) if derivatives else None)
+        self._memo = {key: out}
+        return out
+
+    def split(self, r: np.ndarray) -> list[list[np.ndarray]]:
+        """Weighted residuals -> each trace's residuals in SI, point by point."""
+        out, offset = [], 0
+        for point in self.points:
+            row = []
+            for trace in point.traces:
+                n = int(trace.mask.sum())
+                row.append(r[offset:offset + n] / trace.weight)
+                offset += n
+            out.append(row)
+        return out
+
+    def noise_levels(self, r: np.ndarray, n_par: int) -> list[list[float]]:
+        """Each trace's noise level: the one given, else the RMS of its residuals, with the
+        degrees of freedom the fit used shared out by sample count."""
+        total = len(r)
+        return [[t.sigma if t.sigma is not None else
+                 float(np.sqrt(np.sum(res ** 2) / max(len(res) * (1 - n_par / total), 1.0)))
+                 or 1e-300 for t, res in zip(point.traces, row)]
+                for point, row in zip(self.points, self.split(r))]
+
+    def noise_weighted(self, r: np.ndarray, J: np.ndarray, levels: list[list[float]]
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """The residuals and Jacobian divided by the noise levels instead of the weights."""
+        factors = np.concatenate([np.full(int(t.mask.sum()), 1.0 / (t.weight * level))
+                                  for point, row in zip(self.points, levels)
+                                  for t, level in zip(point.traces, row)])
+        return r * factors, J * factors[:, None]
 
 
 def _bounds(circuit: Circuit, key: str, text: object) -> tuple[float, float]:
@@ -320,8 +400,7 @@ def fit(circuit: Circuit | str | Path, data: object,
     except ImportError:
         raise InjnetError("injnet fit needs scipy: pip install 'injnet[fit]'") from None
 
-    from ..api import _compiled_for, load_circuit
-    from ..solver.sensitivity import Sensitivities
+    from ..api import load_circuit
 
     started = time.perf_counter()
     if isinstance(circuit, (str, Path)):
@@ -346,108 +425,21 @@ def fit(circuit: Circuit | str | Path, data: object,
             raise CircuitError(f"--fit {key}: the start value {value:g} is outside its bounds "
                                f"[{lo:g}, {hi:g}]; start inside them with --set")
     scale = np.where(start != 0, np.abs(start), 1.0)
-    noise = dict(noise or {})
 
-    points: list[_Point] = []
-    for measured in _as_data(data):
-        point_circuit = base.with_overrides(measured.overrides) if measured.overrides else base
-        compiled = _compiled_for(point_circuit)
-        model = compiled.model
-        chosen = _targets(measured, targets, model.y_names)
-        units = dict(zip(model.y_names, model.y_units))
-        traces = []
-        for column, name in chosen.items():
-            unit = measured.units.get(name)
-            if unit is not None and not same_dimension(unit, units[column]):
-                raise InjnetError(f"{measured.source}: column {name} is in {unit}, the result "
-                                  f"column {column} in {units[column]}")
-            mask = np.isfinite(measured.columns[name])
-            if mask.sum() < 2:
-                raise InjnetError(f"{measured.source}: column {name} has no samples")
-            given = noise.get(name, noise.get(column))
-            sigma = None if given is None else to_si(given, units[column])
-            traces.append(_Trace(column, name, units[column], mask, measured.columns[name][mask],
-                                 sigma))
-        missing = [k for k in keys if k not in model.p_names]
-        if missing:
-            raise CircuitError(f"--fit {missing[0]}: not a late-bound parameter of the compiled "
-                               "circuit (a structural number cannot be fitted)")
-        settings = point_circuit.settings
-        run = {"rtol": float(rtol or settings.get("rtol", 1e-6)),
-               "max_step": float(settings.get("max_step", 0.0)),
-               "initialize": str(settings.get("initialize", "given"))}
-        sens = Sensitivities(model, keys, [t.column for t in traces])
-        p = model.parameter_values(point_circuit.late_bound_values())
-        index = np.array([model.p_names.index(k) for k in keys])
-        points.append(_Point(measured, point_circuit, sens, p, index, traces, run))
-
-    counts = {"residuals": 0, "jacobians": 0}
-    memo: dict[tuple, tuple[np.ndarray, np.ndarray | None]] = {}
-
-    def weights(sigmas: list[list[float]]) -> None:
-        memo.clear()
-        for point, row in zip(points, sigmas):
-            for trace, s in zip(point.traces, row):
-                trace.weight = 1.0 / s  # type: ignore[attr-defined]
-
-    weights([[t.sigma or float(np.ptp(t.values)) or 1.0 for t in pt.traces] for pt in points])
-
-    def evaluate(u: np.ndarray, derivatives: bool) -> tuple[np.ndarray, np.ndarray | None]:
-        key = (tuple(u), derivatives)
-        if key in memo:
-            return memo[key]
-        theta = u * scale
-        residuals, rows = [], []
-        for point in points:
-            p = point.p.copy()
-            p[point.index] = theta
-            Y, dY = point.sensitivities.run(p, point.data.times, derivatives=derivatives,  # type: ignore[attr-defined]
-                                            **point.settings)
-            for k, trace in enumerate(point.traces):
-                w = trace.weight  # type: ignore[attr-defined]
-                residuals.append((Y[k, trace.mask] - trace.values) * w)
-                if derivatives:
-                    rows.append(dY[k][trace.mask] * scale * w)  # type: ignore[index]
-        counts["jacobians" if derivatives else "residuals"] += 1
-        out = (np.concatenate(residuals), np.vstack(rows) if derivatives else None)
-        memo.clear()
-        memo[key] = out
-        return out
-
-    lower = np.array([b[0] for b in bounds]) / scale
-    upper = np.array([b[1] for b in bounds]) / scale
-    u = start / scale
-    # stop when a step moves the (scaled) parameters by less than 1e-6: far inside any
-    # confidence interval the data can give, and short of the integration's own noise
-    options = {"method": "trf", "bounds": (lower, upper), "x_scale": 1.0, "xtol": 1e-6,
-               "ftol": 1e-9, "gtol": 1e-9, "max_nfev": max_iterations}
-    iterations, solution = 0, None
-    estimated = any(t.sigma is None for pt in points for t in pt.traces)
-    for round_ in range(2):
-        solution = least_squares(lambda v: evaluate(v, False)[0], u,
-                                 jac=lambda v: evaluate(v, True)[1], **options)
-        iterations += int(solution.njev or 0)
-        u = solution.x
-        if round_ or not estimated:
-            break
-        # weight each trace by the noise its residuals show, and fit again if that moves the
-        # relative weights of the traces by more than a quarter
-        r, _ = evaluate(u, False)
-        levels = _noise_levels(points, r, len(keys))
-        change = np.array([s * t.weight for pt, row in zip(points, levels)  # type: ignore[attr-defined]
-                           for t, s in zip(pt.traces, row)])
-        weights(levels)
-        if change.max() / change.min() < 1.25:
-            break
-    assert solution is not None
-    r, J = evaluate(u, True)
-    sigmas = _noise_levels(points, r, len(keys))
+    points = [_point(base, measured, keys, targets, dict(noise or {}), rtol)
+              for measured in _as_data(data)]
+    residuals = _Residuals(points, scale)
+    u, iterations, solution = _minimise(residuals, start / scale,
+                                        (np.array([lo for lo, _ in bounds]) / scale,
+                                         np.array([hi for _, hi in bounds]) / scale),
+                                        max_iterations, least_squares)
+    r, J = residuals(u, True)
+    levels = residuals.noise_levels(r, len(keys))
     # the Fisher information of the residuals weighted by their noise levels
-    r_w, J_w = _reweighted(points, r, J, sigmas)  # type: ignore[arg-type]
+    r_w, J_w = residuals.noise_weighted(r, J, levels)  # type: ignore[arg-type]
     theta = u * scale
     cov, warnings = _covariance(J_w, keys, scale, theta)
-    dof = max(len(r_w) - len(keys), 1)
-    t95 = float(student.ppf(0.975, dof))
+    t95 = float(student.ppf(0.975, max(len(r_w) - len(keys), 1)))
     std = np.sqrt(np.clip(np.diag(cov), 0, None))
     with np.errstate(invalid="ignore", divide="ignore"):
         correlation = cov / np.outer(std, std)
@@ -463,57 +455,84 @@ def fit(circuit: Circuit | str | Path, data: object,
         fitted.append(FittedParameter(key, unit, float(start[k]), float(theta[k]), float(std[k]),
                                       float(t95 * std[k]), bounds[k][0], bounds[k][1]))
     fitted_circuit = base.with_overrides(dict(zip(keys, theta.tolist())))
-    traces_out, curves, offset = [], [], 0
-    for point, row in zip(points, sigmas):
+    traces_out, curves = [], []
+    for point, row, found in zip(points, levels, residuals.split(r)):
         curve = {}
-        for trace, s in zip(point.traces, row):
-            n = int(trace.mask.sum())
-            res = r[offset:offset + n] / trace.weight  # type: ignore[attr-defined]
-            offset += n
+        for trace, level, res in zip(point.traces, row, found):
             model_values = np.full(point.data.times.shape, np.nan)
             model_values[trace.mask] = trace.values + res
             curve[trace.column] = (trace.measured, model_values)
             traces_out.append(TraceFit(point.data.source, trace.column, trace.measured, trace.unit,
-                                       n, float(np.sqrt(np.mean(res ** 2))),
-                                       float(np.ptp(trace.values)), s, trace.sigma is not None))
+                                       len(res), float(np.sqrt(np.mean(res ** 2))),
+                                       float(np.ptp(trace.values)), level, trace.sigma is not None))
         curves.append((point.data, curve))
     return FitResult(fitted_circuit, fitted, correlation, traces_out, warnings, iterations,
-                     counts["residuals"], counts["jacobians"], time.perf_counter() - started,
-                     bool(solution.success), solution.message.rstrip("."), curves)
+                     residuals.counts["residuals"], residuals.counts["jacobians"],
+                     time.perf_counter() - started, bool(solution.success),
+                     solution.message.rstrip("."), curves)
 
 
-def _noise_levels(points: list[_Point], r: np.ndarray, n_par: int) -> list[list[float]]:
-    """Each trace's noise level: the one given, else the RMS of its residuals, with the
-    degrees of freedom the fit used shared out by sample count."""
-    total = len(r)
-    out, offset = [], 0
-    for point in points:
-        row = []
-        for trace in point.traces:
-            n = int(trace.mask.sum())
-            res = r[offset:offset + n] / trace.weight  # type: ignore[attr-defined]
-            offset += n
-            if trace.sigma is not None:
-                row.append(trace.sigma)
-            else:
-                dof = max(n - n_par * n / total, 1.0)
-                row.append(float(np.sqrt(np.sum(res ** 2) / dof)) or 1e-300)
-        out.append(row)
-    return out
+def _point(base: Circuit, measured: Measurements, keys: list[str],
+           targets: Mapping[str, str] | None, noise: Mapping[str, object], rtol: float | None
+           ) -> _Point:
+    """One data set: its circuit, compiled (once per structure), its traces checked against
+    the result columns, the integration settings of its circuit."""
+    from ..api import _compiled_for
+
+    circuit = base.with_overrides(measured.overrides) if measured.overrides else base
+    model = _compiled_for(circuit).model
+    units = dict(zip(model.y_names, model.y_units))
+    traces = []
+    for column, name in _targets(measured, targets, model.y_names).items():
+        unit = measured.units.get(name)
+        if unit is not None and not same_dimension(unit, units[column]):
+            raise InjnetError(f"{measured.source}: column {name} is in {unit}, the result "
+                              f"column {column} in {units[column]}")
+        mask = np.isfinite(measured.columns[name])
+        if mask.sum() < 2:
+            raise InjnetError(f"{measured.source}: column {name} has no samples")
+        given = noise.get(name, noise.get(column))
+        sigma = None if given is None else to_si(given, units[column])
+        traces.append(_Trace(column, name, units[column], mask, measured.columns[name][mask],
+                             sigma))
+    missing = [k for k in keys if k not in model.p_names]
+    if missing:
+        raise CircuitError(f"--fit {missing[0]}: not a late-bound parameter of the compiled "
+                           "circuit (a structural number cannot be fitted)")
+    settings = circuit.settings
+    run = {"rtol": float(rtol or settings.get("rtol", 1e-6)),
+           "max_step": float(settings.get("max_step", 0.0)),
+           "initialize": str(settings.get("initialize", "given"))}
+    return _Point(measured, circuit, Sensitivities(model, keys, [t.column for t in traces]),
+                  model.parameter_values(circuit.late_bound_values()),
+                  np.array([model.p_names.index(k) for k in keys]), traces, run)
 
 
-def _reweighted(points: list[_Point], r: np.ndarray, J: np.ndarray, sigmas: list[list[float]]
-                ) -> tuple[np.ndarray, np.ndarray]:
-    r_w, J_w = r.copy(), J.copy()
-    offset = 0
-    for point, row in zip(points, sigmas):
-        for trace, s in zip(point.traces, row):
-            n = int(trace.mask.sum())
-            factor = 1.0 / (trace.weight * s)  # type: ignore[attr-defined]
-            r_w[offset:offset + n] *= factor
-            J_w[offset:offset + n] *= factor
-            offset += n
-    return r_w, J_w
+def _minimise(residuals: _Residuals, u: np.ndarray, bounds: tuple[np.ndarray, np.ndarray],
+              max_iterations: int, least_squares) -> tuple[np.ndarray, int, object]:
+    """Trust-region Gauss–Newton from ``u``; then, where noise levels are estimated, each
+    trace weighted by the level its residuals show, and a second fit if that moves the
+    traces' relative weights by more than a quarter."""
+    # stop when a step moves the scaled parameters by less than 1e-6: far inside any
+    # confidence interval the data can give, and short of the integration's own noise
+    options = {"method": "trf", "bounds": bounds, "x_scale": 1.0, "xtol": 1e-6, "ftol": 1e-9,
+               "gtol": 1e-9, "max_nfev": max_iterations}
+    estimated = any(t.sigma is None for t in residuals.traces)
+    iterations = 0
+    for round_ in range(2):
+        solution = least_squares(lambda v: residuals(v)[0], u,
+                                 jac=lambda v: residuals(v, True)[1], **options)
+        iterations += int(solution.njev or 0)
+        u = solution.x
+        if round_ or not estimated:
+            break
+        levels = residuals.noise_levels(residuals(u)[0], len(u))
+        change = np.array([level * t.weight for t, level in
+                           zip(residuals.traces, [v for row in levels for v in row])])
+        residuals.weigh(levels)
+        if change.max() / change.min() < 1.25:
+            break
+    return u, iterations, solution
 
 
 def _covariance(J: np.ndarray, keys: list[str], scale: np.ndarray, theta: np.ndarray

@@ -1,0 +1,131 @@
+"""Calibration: cost and accuracy of the sensitivity Jacobian, and the injector fit.
+
+1. For each model and three of its parameters, the Jacobian of two result columns on a grid
+   of 401 instants, at the model's tolerance, from IDAS forward sensitivities and from central
+   differences (2 n runs, relative step 1e-4, plus the run at the point itself); each against a
+   reference, central differences at a tight tolerance (1e-10; 1e-9 for the injector). Printed:
+   seconds for each (median of REPEAT after a warm-up that builds the integrators), and the
+   error of each as the largest difference over the largest value of the reference, worst over
+   outputs and parameters.
+
+2. The injector fit of the issue: the solenoid injector (energising 0.6 ms, 2 ms of it) makes
+   an injection-rate and a needle-lift trace with its own parameters (inj.z.cd 0.69,
+   inj.cv_z.volume 40 mm^3, inj.piston.spring_preload 50 N); 1 % Gaussian noise on each; the
+   fit starts 4 %, 7.5 % and 8 % off and must land within its own 95 % intervals (the exit
+   status is 1 if it does not). About five minutes: not a test.
+
+Run: python benchmarks/bench_fit.py [--fit-only | --jacobian-only]
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+import injnet
+from injnet.analysis.fit import fit
+from injnet.io.measurements import Measurements
+from injnet.solver.sensitivity import Sensitivities
+
+MODELS = Path(__file__).resolve().parents[1] / "models"
+REPEAT = 3
+INJECTOR = {"driver.ET": "0.6 ms"}
+CASES = [
+    ("control_volume", {}, 2e-3, ["z.cd", "cv.volume", "a.cd"], ["cv.p", "a.mdot"], 1e-6, 1e-10,
+     "given"),
+    ("check_valve", {}, 5e-3, ["valve.cd", "spring.preload", "delivery.volume"],
+     ["delivery.p", "poppet.x"], 1e-6, 1e-10, "given"),
+    ("solenoid_actuator", {}, 1.5e-3, ["coil.R", "spring.preload", "armature.m"],
+     ["armature.x", "coil.i"], 1e-6, 1e-10, "given"),
+    ("solenoid_injector", INJECTOR, 2e-3,
+     ["inj.z.cd", "inj.cv_z.volume", "inj.piston.spring_preload"],
+     ["inj.nozzle.holes.q", "inj.piston.needle.x"], 1e-8, 1e-9, "static"),
+]
+
+
+def _central(sens, p, times, rtol, initialize, step=1e-4):
+    model = sens.model
+    columns = []
+    for key in sens.parameters:
+        i = model.p_names.index(key)
+        h = step * abs(p[i])
+        up, down = p.copy(), p.copy()
+        up[i] += h
+        down[i] -= h
+        columns.append((sens.run(up, times, rtol=rtol, initialize=initialize)[0]
+                        - sens.run(down, times, rtol=rtol, initialize=initialize)[0]) / (2 * h))
+    return np.stack(columns, axis=2)
+
+
+def _error(J, reference):
+    worst = 0.0
+    for k in range(reference.shape[0]):
+        for j in range(reference.shape[2]):
+            scale = np.max(np.abs(reference[k, :, j])) or 1.0
+            worst = max(worst, float(np.max(np.abs(J[k, :, j] - reference[k, :, j])) / scale))
+    return worst
+
+
+def _median_time(fn):
+    fn()
+    samples = []
+    for _ in range(REPEAT):
+        start = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - start)
+    return statistics.median(samples)
+
+
+def jacobians() -> None:
+    print("Jacobian of 2 columns x 401 instants by 3 parameters")
+    print(f"{'model':18s} {'rtol':>6s} {'sensitivities':>14s} {'central diff.':>14s} "
+          f"{'ratio':>6s} {'error sens.':>12s} {'error c.d.':>11s}")
+    for name, overrides, t_end, keys, outputs, rtol, tight, initialize in CASES:
+        circuit = injnet.load_circuit(MODELS / f"{name}.yaml").with_overrides(overrides)
+        model = injnet.compile(circuit).model
+        sens = Sensitivities(model, keys, outputs)
+        p = model.parameter_values(circuit.late_bound_values())
+        times = np.linspace(0.0, t_end, 401)
+        reference = _central(sens, p, times, tight, initialize)
+        J = sens.run(p, times, rtol=rtol, initialize=initialize, derivatives=True)[1]
+        F = _central(sens, p, times, rtol, initialize)
+        settings = {"rtol": rtol, "initialize": initialize}
+        t_sens = _median_time(partial(sens.run, p, times, derivatives=True, **settings))
+        t_run = _median_time(partial(sens.run, p, times, **settings))
+        t_fd = (2 * len(keys) + 1) * t_run
+        print(f"{name:18s} {rtol:6.0e} {t_sens:12.3f} s {t_fd:12.3f} s {t_fd / t_sens:6.2f} "
+              f"{_error(J, reference):12.2e} {_error(F, reference):11.2e}")
+
+
+def injector_fit() -> bool:
+    truth = {"inj.z.cd": 0.69, "inj.cv_z.volume": 40e-9, "inj.piston.spring_preload": 50.0}
+    start = {"inj.z.cd": 0.72, "inj.cv_z.volume": "37 mm^3", "inj.piston.spring_preload": "54 N"}
+    rtol = 1e-8
+    path = MODELS / "solenoid_injector.yaml"
+    clean = injnet.simulate(path, t_end="2 ms", dt="5 us", rtol=rtol, overrides=INJECTOR)
+    rng = np.random.default_rng(7)
+    columns = {c: clean[c] + rng.normal(0.0, 0.01 * np.ptp(clean[c]), clean.time.size)
+               for c in ("inj.nozzle.holes.q", "inj.piston.needle.x")}
+    data = Measurements(clean.time, columns, source="synthetic injector")
+    result = fit(path, data, list(truth), overrides={**INJECTOR, **start}, rtol=rtol)
+    print(result.text())
+    print(f"{'parameter':28s} {'true':>10s} {'fitted':>12s} {'95 % CI':>10s} {'|error|/CI':>10s}")
+    inside = True
+    for p in result.parameters:
+        ratio = abs(p.value - truth[p.key]) / p.ci95
+        inside = inside and ratio < 1
+        print(f"{p.key:28s} {truth[p.key]:10.4g} {p.value:12.6g} {p.ci95:10.3g} {ratio:10.2f}")
+    print("all within their 95 % intervals" if inside else "NOT all within their 95 % intervals")
+    return inside
+
+
+if __name__ == "__main__":
+    if "--fit-only" not in sys.argv:
+        jacobians()
+    if "--jacobian-only" not in sys.argv and not injector_fit():
+        sys.exit(1)
