@@ -1,12 +1,13 @@
 """Calibration: cost and accuracy of the sensitivity Jacobian, and the injector fit.
 
 1. For each model and three of its parameters, the Jacobian of two result columns on a grid
-   of 401 instants, at the model's tolerance, from IDAS forward sensitivities and from central
-   differences (2 n runs, relative step 1e-4, plus the run at the point itself); each against a
-   reference, central differences at a tight tolerance (1e-10; 1e-9 for the injector). Printed:
-   seconds for each (median of REPEAT after a warm-up that builds the integrators), and the
-   error of each as the largest difference over the largest value of the reference, worst over
-   outputs and parameters.
+   of 401 instants, at the model's working tolerance, from IDAS forward sensitivities and from
+   central differences (2 n runs, relative step 1e-4, plus the run at the point itself); each
+   against a reference, central differences at rtol 1e-10. Printed: seconds for each (median
+   of REPEAT after a warm-up that builds the integrators) and their ratio; the error of each,
+   ||J - J_ref|| / ||J_ref|| over the grid, worst over outputs and parameters; and how far the
+   reference itself is from the one of step 1e-5 (where that is not small, no difference is a
+   trustworthy derivative: the contacts and stops of the stiff models).
 
 2. The injector fit of the issue: the solenoid injector (energising 0.6 ms, 2 ms of it) makes
    an injection-rate and a needle-lift trace with its own parameters (inj.z.cd 0.69,
@@ -35,17 +36,19 @@ from injnet.solver.sensitivity import Sensitivities
 MODELS = Path(__file__).resolve().parents[1] / "models"
 REPEAT = 3
 INJECTOR = {"driver.ET": "0.6 ms"}
-CASES = [
-    ("control_volume", {}, 2e-3, ["z.cd", "cv.volume", "a.cd"], ["cv.p", "a.mdot"], 1e-6, 1e-10,
-     "given"),
+SMALL = [
+    ("control_volume", {}, 2e-3, ["z.cd", "cv.volume", "a.cd"], ["cv.p", "a.mdot"], "given"),
     ("check_valve", {}, 5e-3, ["valve.cd", "spring.preload", "delivery.volume"],
-     ["delivery.p", "poppet.x"], 1e-6, 1e-10, "given"),
+     ["delivery.p", "poppet.x"], "given"),
     ("solenoid_actuator", {}, 1.5e-3, ["coil.R", "spring.preload", "armature.m"],
-     ["armature.x", "coil.i"], 1e-6, 1e-10, "given"),
+     ["armature.x", "coil.i"], "given"),
+]
+CASES = [(*case[:5], rtol, case[5]) for case in SMALL for rtol in (1e-6, 1e-8)] + [
     ("solenoid_injector", INJECTOR, 2e-3,
      ["inj.z.cd", "inj.cv_z.volume", "inj.piston.spring_preload"],
-     ["inj.nozzle.holes.q", "inj.piston.needle.x"], 1e-8, 1e-9, "static"),
+     ["inj.nozzle.holes.q", "inj.piston.needle.x"], 1e-8, "static"),
 ]
+TIGHT = 1e-10
 
 
 def _central(sens, p, times, rtol, initialize, step=1e-4):
@@ -63,12 +66,10 @@ def _central(sens, p, times, rtol, initialize, step=1e-4):
 
 
 def _error(J, reference):
-    worst = 0.0
-    for k in range(reference.shape[0]):
-        for j in range(reference.shape[2]):
-            scale = np.max(np.abs(reference[k, :, j])) or 1.0
-            worst = max(worst, float(np.max(np.abs(J[k, :, j] - reference[k, :, j])) / scale))
-    return worst
+    """The worst over outputs and parameters of ||J - J_ref|| / ||J_ref|| over the grid."""
+    return max(float(np.linalg.norm(J[k, :, j] - reference[k, :, j])
+                     / (np.linalg.norm(reference[k, :, j]) or 1.0))
+               for k in range(reference.shape[0]) for j in range(reference.shape[2]))
 
 
 def _median_time(fn):
@@ -84,14 +85,15 @@ def _median_time(fn):
 def jacobians() -> None:
     print("Jacobian of 2 columns x 401 instants by 3 parameters")
     print(f"{'model':18s} {'rtol':>6s} {'sensitivities':>14s} {'central diff.':>14s} "
-          f"{'ratio':>6s} {'error sens.':>12s} {'error c.d.':>11s}")
-    for name, overrides, t_end, keys, outputs, rtol, tight, initialize in CASES:
+          f"{'ratio':>6s} {'error sens.':>12s} {'error c.d.':>11s} {'reference':>10s}")
+    for name, overrides, t_end, keys, outputs, rtol, initialize in CASES:
         circuit = injnet.load_circuit(MODELS / f"{name}.yaml").with_overrides(overrides)
         model = injnet.compile(circuit).model
         sens = Sensitivities(model, keys, outputs)
         p = model.parameter_values(circuit.late_bound_values())
         times = np.linspace(0.0, t_end, 401)
-        reference = _central(sens, p, times, tight, initialize)
+        reference = _central(sens, p, times, TIGHT, initialize)
+        spread = _error(_central(sens, p, times, TIGHT, initialize, step=1e-5), reference)
         J = sens.run(p, times, rtol=rtol, initialize=initialize, derivatives=True)[1]
         F = _central(sens, p, times, rtol, initialize)
         settings = {"rtol": rtol, "initialize": initialize}
@@ -99,7 +101,7 @@ def jacobians() -> None:
         t_run = _median_time(partial(sens.run, p, times, **settings))
         t_fd = (2 * len(keys) + 1) * t_run
         print(f"{name:18s} {rtol:6.0e} {t_sens:12.3f} s {t_fd:12.3f} s {t_fd / t_sens:6.2f} "
-              f"{_error(J, reference):12.2e} {_error(F, reference):11.2e}")
+              f"{_error(J, reference):12.2e} {_error(F, reference):11.2e} {spread:10.2e}")
 
 
 def injector_fit() -> bool:
