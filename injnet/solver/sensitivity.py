@@ -36,6 +36,9 @@ from ..core.errors import CircuitError, NotSupported, SolverError
 from .scaled import scale
 
 LINEAR_SOLVER = "csparse"
+#: absolute tolerance of the sensitivities (scaled: relative directions), see
+#: ``Sensitivities._sensitivity_integrator``
+LOOSE = 1e-2
 _RELAX_RATE = 2e4  # [1/s] artificial damping of the static initialisation (as the simulator's)
 _RELAX_TIME = 0.03  # [s]
 
@@ -116,6 +119,8 @@ class Sensitivities:
         self._y = ca.Function("y", [m.t, s.x, s.z, s.p], [y])
         self._dy = ca.Function("dy", [m.t, s.x, s.z, s.p, *seeds],
                                [ca.jtimes(y, ca.vertcat(s.x, s.z, s.p), ca.vertcat(*seeds))])
+        self._alg_jacobian = ca.Function("alg_jacobian", [m.t, s.x, s.z, s.p],
+                                         [ca.jacobian(s.alg, v) for v in (s.x, s.z, s.p)])
         self._start_of_x = s.start_of_x
         self._maps: dict[tuple[str, int], ca.Function] = {}
 
@@ -139,14 +144,16 @@ class Sensitivities:
                                 max_step: float) -> ca.Function:
         """The forward derivative of the states' integrator, one direction per parameter.
 
-        The steps are chosen by the states' error alone: the sensitivities of the augmented DAE
-        get an absolute tolerance that takes them out of the error test (what IDAS calls errconS
-        off). Contacts and stops make the sensitivities steep where the states are not: with
-        them in the error test the injector ran out of steps (200000 where the states take
-        10000) and the solenoid actuator failed at its seat. The Newton matrix of the
-        sensitivities is the states' own, without the second-order correction: their equations
-        are linear, they converge with the states, and the checks against finite differences
-        agree as well (half the time).
+        The steps are chosen by the states' error: the sensitivities of the augmented DAE (of
+        the size of the states, the directions being relative changes of the parameters) get
+        the absolute tolerance ``LOOSE``, which keeps them out of the step-size control but
+        not out of IDAS' consistent initialisation and Newton tests. Contacts and stops make
+        the sensitivities steep where the states are not: with them held to the states'
+        tolerance the injector ran out of steps (200000 where the states take 10000) and the
+        solenoid actuator failed at its seat; with no tolerance at all (1e8) the consistent
+        initialisation left them unconverged. The Newton matrix of the sensitivities is the
+        states' own, without the second-order correction: their equations are linear, and
+        the checks against central differences agree as well in half the time.
         """
         key = ("sensitivities", t0, grid, rtol, max_step)
         if key not in self._cache:
@@ -157,10 +164,10 @@ class Sensitivities:
 
     def _sensitivity_options(self, opts: dict) -> dict:
         n, nx, nz = len(self._ip), self._dae["x"].numel(), self._dae["z"].numel()
-        tol, loose = opts["abstol"], 1e8
+        tol = opts["abstol"]
         return {**opts, "second_order_correction": False,
-                "augmented_options": {"abstolv": [tol] * nx + [loose] * (nx * n)
-                                      + [tol] * nz + [loose] * (nz * n)}}
+                "augmented_options": {"abstolv": [tol] * nx + [LOOSE] * (nx * n)
+                                      + [tol] * nz + [LOOSE] * (nz * n)}}
 
     def _relaxation(self) -> ca.Function:
         """The simulator's static initialisation: the masses move under the loads at t = 0 with
@@ -181,7 +188,7 @@ class Sensitivities:
             dae = {"x": xs, "z": self._dae["z"], "p": m.p, "ode": ca.vertcat(*rates),
                    "alg": ca.substitute(self._dae["alg"], t, ca.DM.zeros(2))}
             self._cache["static"] = ca.integrator(
-                "relax", "idas", dae, 0.0, [_RELAX_TIME], self._sensitivity_options(
+                "relax", "idas", dae, 0.0, [0.0, _RELAX_TIME], self._sensitivity_options(
                     {"reltol": 1e-8, "abstol": 1e-8, "max_num_steps": 20000,
                      "disable_internal_warnings": True, "linear_solver": LINEAR_SOLVER}))
         return self._cache["static"]
@@ -211,7 +218,7 @@ class Sensitivities:
             return x0, z0, dx0
         relax = self._relaxation()
         out = _call(relax, x0=x0, z0=z0, p=p)
-        x_eq, z_eq = np.array(out["xf"]).ravel(), np.array(out["zf"]).ravel()
+        x_eq, z_eq = np.array(out["xf"])[:, -1], np.array(out["zf"]).reshape(len(z0), 2)[:, -1]
         speeds = [abs(x_eq[j] * self._xn[j]) for _, j in m.mechanical]
         if max(speeds) > 1e-6:
             worst = m.x_names[m.mechanical[int(np.argmax(speeds))][1]]
@@ -225,11 +232,24 @@ class Sensitivities:
             seed_p[self._ip, np.arange(len(self._ip))] = theta
             if "static_forward" not in self._cache:
                 self._cache["static_forward"] = relax.forward(len(self._ip))
-            sens = _call(self._cache["static_forward"], x0=x0, z0=z0, p=p, fwd_x0=dx0 * theta,
-                         fwd_z0=np.zeros((len(z0), len(self._ip))), fwd_p=seed_p)
-            dx0 = np.array(sens["fwd_xf"]).reshape(len(x0), len(self._ip)) / theta
+            z_start = np.array(out["zf"]).reshape(len(z0), 2)[:, 0]  # consistent at t = 0
+            sz0 = self._consistent(0.0, x0, z_start, np.append(p, 0.0), dx0 * theta,
+                                   np.vstack([seed_p, np.zeros((1, len(self._ip)))]))
+            sens = _call(self._cache["static_forward"], x0=x0, z0=z_start, p=p,
+                         fwd_x0=dx0 * theta, fwd_z0=sz0, fwd_p=seed_p)
+            dx0 = np.array(sens["fwd_xf"]).reshape(len(x0), len(self._ip), 2)[:, :, -1] / theta
             dx0[velocities] = 0.0
         return x_eq, z_eq, dx0
+
+    def _consistent(self, t: float, x: np.ndarray, z: np.ndarray, pp: np.ndarray,
+                    sx: np.ndarray, sp: np.ndarray) -> np.ndarray:
+        """The algebraic sensitivities consistent with those of the states at a segment's
+        start, 0 = g_x sx + g_z sz + g_p sp: the augmented DAE's start (IDAS corrects it only
+        to the loose tolerance of the sensitivities)."""
+        if not len(z):
+            return np.zeros((0, sx.shape[1]))
+        g_x, g_z, g_p = (np.array(v) for v in self._alg_jacobian(t, x, z, pp))
+        return -np.linalg.solve(g_z, g_x @ sx + g_p @ sp)
 
     def _mapped(self, kind: str, n: int) -> ca.Function:
         if (kind, n) not in self._maps:
@@ -261,11 +281,10 @@ class Sensitivities:
         seed_p[self._ip, np.arange(n_par)] = theta
         Y = np.empty((len(self.outputs), len(times)))
         dY = np.empty((len(self.outputs), len(times), n_par)) if derivatives else None
-        for k, (t0, t1, reported) in enumerate(self._segments(p, times)):
-            # the first output of the first segment is t0 itself: IDAS reports the consistent
-            # algebraic values (and their sensitivities) there
+        for t0, t1, reported in self._segments(p, times):
+            # the first output is t0 itself: IDAS reports the consistent algebraic values there
             inner = [float(t) for t in times[reported] if t0 < t < t1 * (1 - 1e-12)]
-            grid = ([t0] if k == 0 else []) + inner + [t1]
+            grid = [t0, *inner, t1]
             where = np.minimum(np.searchsorted(np.array(grid), times[reported] * (1 - 1e-12)
                                                - 1e-300), len(grid) - 1)
             pp = np.append(p, 0.5 * (t0 + t1))
@@ -280,8 +299,10 @@ class Sensitivities:
                 Y[:, reported] = np.array(self._mapped("y", n)(T, X, Z, P))
             if derivatives:
                 fwd = _retried(partial(self._sensitivity_integrator, t0, tuple(grid),
-                                       max_step=max_step), rtol, x0=x, z0=z, p=pp, fwd_x0=sx,
-                               fwd_z0=np.zeros((len(z), n_par)), fwd_p=seed_p)
+                                       max_step=max_step), rtol, x0=x, z0=zf[:, 0], p=pp,
+                               fwd_x0=sx, fwd_z0=self._consistent(t0, x, zf[:, 0], pp, sx,
+                                                                   seed_p),
+                               fwd_p=seed_p)
                 self.stats["sensitivity_runs"] += 1
                 # columns direction by direction, each over the grid
                 sxf = np.array(fwd["fwd_xf"]).reshape(len(x), n_par, len(grid))
