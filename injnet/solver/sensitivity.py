@@ -36,9 +36,9 @@ from ..core.errors import CircuitError, NotSupported, SolverError
 from .scaled import scale
 
 LINEAR_SOLVER = "csparse"
-#: absolute tolerance of the sensitivities (scaled: relative directions), see
-#: ``Sensitivities._sensitivity_integrator``
-LOOSE = 1e-2
+#: absolute tolerance of the sensitivities, as a multiple of the states' (scaled, relative
+#: directions): see ``Sensitivities._sensitivity_integrator``
+LOOSE = 1e8
 _RELAX_RATE = 2e4  # [1/s] artificial damping of the static initialisation (as the simulator's)
 _RELAX_TIME = 0.03  # [s]
 
@@ -146,14 +146,16 @@ class Sensitivities:
 
         The steps are chosen by the states' error: the sensitivities of the augmented DAE (of
         the size of the states, the directions being relative changes of the parameters) get
-        the absolute tolerance ``LOOSE``, which keeps them out of the step-size control but
-        not out of IDAS' consistent initialisation and Newton tests. Contacts and stops make
-        the sensitivities steep where the states are not: with them held to the states'
-        tolerance the injector ran out of steps (200000 where the states take 10000) and the
-        solenoid actuator failed at its seat; with no tolerance at all (1e8) the consistent
-        initialisation left them unconverged. The Newton matrix of the sensitivities is the
-        states' own, without the second-order correction: their equations are linear, and
-        the checks against central differences agree as well in half the time.
+        an absolute tolerance ``LOOSE`` times the states', so they steer the steps only where
+        they grow to 1e8 times the states' size. Contacts and stops make the
+        sensitivities steep where the states are not: held to the states' tolerance the
+        injector ran out of steps (200000 where the states take 10000) and the solenoid
+        actuator failed at its seat; taken out of every test (an absolute tolerance of 1e8)
+        they are left unconverged by IDAS' consistent initialisation and Newton iterations,
+        and came out wrong by orders of magnitude on the check valve. The Newton matrix of
+        the sensitivities is the states' own, without the second-order correction: their
+        equations are linear, and the checks against central differences agree as well in
+        half the time.
         """
         key = ("sensitivities", t0, grid, rtol, max_step)
         if key not in self._cache:
@@ -165,9 +167,9 @@ class Sensitivities:
     def _sensitivity_options(self, opts: dict) -> dict:
         n, nx, nz = len(self._ip), self._dae["x"].numel(), self._dae["z"].numel()
         tol = opts["abstol"]
-        return {**opts, "second_order_correction": False,
-                "augmented_options": {"abstolv": [tol] * nx + [LOOSE] * (nx * n)
-                                      + [tol] * nz + [LOOSE] * (nz * n)}}
+        loose = LOOSE * tol
+        aug = {"abstolv": [tol] * nx + [loose] * (nx * n) + [tol] * nz + [loose] * (nz * n)}
+        return {**opts, "second_order_correction": False, "augmented_options": aug}
 
     def _relaxation(self) -> ca.Function:
         """The simulator's static initialisation: the masses move under the loads at t = 0 with
