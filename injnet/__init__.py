@@ -13,6 +13,7 @@ import logging  # noqa: I001  (the package imports below keep their order: compo
 from . import components  # noqa: E402,F401,I001  (registers the component library)
 from .analysis.linear import LinearModel, Mode, linearize
 from .api import compile, load_circuit, simulate  # noqa: A004
+from .analysis.fit import FitResult, fit
 from .compiler.dae import Model, compile_circuit
 from .core.circuit import Circuit
 from .core.errors import CircuitError, InjnetError, SolverError, StructureError
@@ -22,9 +23,9 @@ from .solver.results import Results
 from .solver.simulate import Simulator
 
 __all__ = [
-    "Circuit", "CircuitError", "CompiledCircuit", "InjnetError", "LinearModel", "Mode", "Model",
-    "Results", "Simulator", "SolverError", "StructureError", "compile", "compile_circuit",
-    "linearize", "load_circuit", "load_results", "simulate",
+    "Circuit", "CircuitError", "CompiledCircuit", "FitResult", "InjnetError", "LinearModel",
+    "Mode", "Model", "Results", "Simulator", "SolverError", "StructureError", "compile",
+    "compile_circuit", "fit", "linearize", "load_circuit", "load_results", "simulate",
 ]
 __version__ = "0.1.0"
 

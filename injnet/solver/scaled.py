@@ -31,6 +31,7 @@ changes no number.
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -41,9 +42,11 @@ from .evaluate import evaluate
 RESIDUAL_IN = ["t", "x", "z", "p", "u"]
 
 
+RESIDUAL_OUT = ["ode", "alg", "quad", "zero"]
+
+
 def _vec(items: list[ca.SX]) -> ca.SX:
     return ca.vertcat(*items) if items else ca.SX(0, 1)
-RESIDUAL_OUT = ["ode", "alg", "quad", "zero"]
 
 
 class ScaledDae:
@@ -65,6 +68,8 @@ class ScaledDae:
         self.z = ca.SX.sym("zs", self.nz)
         x_scale, z_scale = ca.SX.sym("x_scale", self.nx), ca.SX.sym("z_scale", self.nz)
         row_scale = ca.SX.sym("row_scale", self.nz)
+        self.model, self.states, self._x0 = m, x, x0
+        self.scale_symbols = ca.vertcat(x_scale, z_scale, row_scale)
         self.p = ca.vertcat(m.p, m.t_seg, x_scale, z_scale, row_scale)
         unscaled = ca.vertcat(x_scale * self.x, z_scale * self.z)
 
@@ -175,3 +180,55 @@ class ScaledDae:
         residual takes worked out from it (its parameter-only parts)."""
         (derived,), _ = evaluate(self._derive, [q], [0])
         return np.concatenate([q, derived[0]])
+
+
+@dataclass
+class FixedScaledDae:
+    """The scaled DAE with its scales fixed as numbers (those of the circuit's own parameter
+    values): what the sensitivities integrate and an FMU carries, whose equations cannot take
+    the scales as inputs. Symbols ``t``, ``x``, ``z`` (scaled) and ``p`` (the model's p, then
+    t_seg); expressions ``ode``, ``alg``, ``x0``, ``z0`` (scaled start values and guesses, of
+    the model's p) and ``start_of_x`` (None: none)."""
+
+    model: Model
+    states: ca.SX
+    x_nominal: np.ndarray
+    z_nominal: np.ndarray
+    t: ca.SX
+    x: ca.SX
+    z: ca.SX
+    p: ca.SX
+    ode: ca.SX
+    alg: ca.SX
+    x0: ca.SX
+    z0: ca.SX
+    start_of_x: ca.SX | None
+
+    def scaled(self, expr: ca.SX) -> ca.SX:
+        """An expression of the model's x and z written in the scaled ones."""
+        return ca.substitute(expr, ca.vertcat(self.states, self.model.z),
+                             ca.vertcat(ca.DM(self.x_nominal) * self.x,
+                                        ca.DM(self.z_nominal) * self.z))
+
+    def dae(self) -> dict[str, ca.SX]:
+        """The problem ``casadi.integrator`` takes."""
+        return {"x": self.x, "z": self.z, "p": self.p, "t": self.t, "ode": self.ode,
+                "alg": self.alg}
+
+
+def scale(model: Model) -> FixedScaledDae:
+    """The scaled DAE of ``model`` with the scales of its default parameter values
+    (``ScaledDae.scales``), substituted as constants."""
+    d = ScaledDae(model)
+    p0 = np.asarray(model.p_default, dtype=float).ravel()
+    x0, z0 = d.start(p0)
+    xn, zn, rows = d.scales(p0, x0, z0, d.jacobian)
+    fixed = ca.DM(np.concatenate([xn, zn, rows]))
+
+    def constant(expr: ca.SX) -> ca.SX:
+        return ca.substitute(expr, d.scale_symbols, fixed)
+
+    return FixedScaledDae(
+        model, d.states, xn, zn, d.t, d.x, d.z, ca.vertcat(model.p, model.t_seg),
+        constant(d.ode), constant(d.alg), d._x0 / ca.DM(xn), model.z_guess / ca.DM(zn),
+        None if d.start_of_x is None else constant(d.start_of_x))
