@@ -35,3 +35,9 @@ def evaluate(expr) -> float:
 @pytest.fixture
 def constant_fluid() -> str:
     return CONSTANT_FLUID
+
+
+def pytest_report_header(config) -> str:
+    from tests.fuzzing import SEED
+
+    return f"fuzz seed: {SEED} (INJNET_FUZZ_SEED={SEED} repeats tests/test_fuzz.py)"

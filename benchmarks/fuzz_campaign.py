@@ -1,0 +1,158 @@
+"""A fuzzing campaign on the command line: many mutated and generated circuits, the count of
+each outcome, and a minimal reproducer for every kind of bad outcome (issue 10).
+
+Each case runs in a worker process (``tests/fuzzing.py``), one at a time, within a time
+limit; the outcomes are those of the README's promise: exit 0, a located one-line error, an
+unlocated one, several lines (or none), a traceback, an internal error, a timeout, a crash.
+Distinct failures (their messages with names and numbers blanked) are listed with how often
+each occurred and the smallest case that shows it, shrunk line by line.
+
+Run: nice -n 19 python benchmarks/fuzz_campaign.py [--cases 10000] [--seed N] [--timeout 60]
+(about an hour for 10,000 cases on one core; ``--cases 500`` for a first look)
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import random
+import sys
+import time
+from pathlib import Path
+
+from hypothesis import HealthCheck, Phase, given, seed, settings
+from hypothesis import strategies as st
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from tests.fuzzing import (  # noqa: E402  (after the checkout is on the path)
+    CLASSES,
+    GOOD,
+    TIMEOUT,
+    Case,
+    Worker,
+    described_names,
+    generated_circuits,
+    mutated_models,
+    outcome,
+    signature,
+)
+
+
+def shrink(worker: Worker, case: Case, kind: str, sign: str, budget: float) -> Case:
+    """The case with as many lines of its files (and whole files) removed as keep the same
+    outcome and signature: a greedy pass over ever smaller chunks of lines."""
+    deadline = time.perf_counter() + budget
+
+    def same(trial: Case) -> bool:
+        reply = worker.run(trial)
+        return outcome(trial, reply) == kind and signature(kind, reply) == sign
+
+    for name in [n for n in case.files if n != "c.yaml"]:
+        trial = Case({k: v for k, v in case.files.items() if k != name}, case.argv,
+                     case.located, case.options, case.steps)
+        if time.perf_counter() < deadline and same(trial):
+            case = trial
+    for name in list(case.files):
+        text = case.files[name]
+        if not isinstance(text, str):
+            continue
+        lines = text.split("\n")
+        chunk = max(len(lines) // 2, 1)
+        while chunk >= 1 and time.perf_counter() < deadline:
+            k = 0
+            while k < len(lines) and time.perf_counter() < deadline:
+                kept = lines[:k] + lines[k + chunk:]
+                trial = Case({**case.files, name: "\n".join(kept)}, case.argv, case.located,
+                             case.options, case.steps)
+                if kept != lines and same(trial):
+                    lines, case = kept, trial
+                else:
+                    k += chunk
+            chunk //= 2
+    return case
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cases", type=int, default=10_000)
+    parser.add_argument("--seed", type=int, default=None)
+    parser.add_argument("--timeout", type=float, default=60.0, help="seconds a case may take")
+    parser.add_argument("--shrink", type=float, default=60.0,
+                        help="seconds spent shrinking each reproducer (0: none)")
+    parser.add_argument("--log", help="write every bad case (JSON lines) to this file")
+    args = parser.parse_args()
+    chosen = args.seed if args.seed is not None else random.SystemRandom().randrange(2**32)
+    print(f"fuzz campaign: {args.cases} cases, seed {chosen} (--seed {chosen} repeats it), "
+          f"{args.timeout:g} s per case", flush=True)
+    worker = Worker(timeout=args.timeout)
+    counts: collections.Counter[str] = collections.Counter()
+    by_source: dict[str, collections.Counter[str]] = collections.defaultdict(collections.Counter)
+    found: dict[tuple[str, str], list] = {}
+    seconds: list[tuple[float, str]] = []
+    log = open(args.log, "w") if args.log else None  # noqa: SIM115
+    started = time.perf_counter()
+    cases = st.one_of(mutated_models(names=None, commands=None, heavy_commands=(
+        "describe", "draw", "check", "simulate", "sweep")),
+        generated_circuits(), described_names())
+
+    @seed(chosen)
+    @settings(max_examples=args.cases, database=None, deadline=None, phases=[Phase.generate],
+              suppress_health_check=list(HealthCheck))
+    @given(cases)
+    def record(case: Case) -> None:
+        reply = worker.run(case)
+        kind = outcome(case, reply)
+        origin = case.steps[0] if case.steps else "?"
+        source = "mutated" if origin.startswith("from") else origin.split(":")[0].split(" ")[0]
+        counts[kind] += 1
+        by_source[f"{source} / {case.argv[0]}"][kind] += 1
+        seconds.append((reply.seconds, " ".join(case.argv[:1]) + " " + case.steps[0][:60]))
+        if kind not in GOOD:
+            key = (kind, signature(kind, reply))
+            size = sum(len(t) for t in case.files.values())
+            entry = found.setdefault(key, [0, case, reply, size])
+            entry[0] += 1
+            if size < entry[3]:
+                entry[1:] = [case, reply, size]
+            if log:
+                log.write(json.dumps({"class": kind, "signature": key[1], "argv": case.argv,
+                                      "steps": case.steps, "stderr": reply.stderr[-3000:]}) + "\n")
+                log.flush()
+        total = sum(counts.values())
+        if total % 250 == 0:
+            print(f"  {total} cases, {time.perf_counter() - started:.0f} s: "
+                  + ", ".join(f"{k} {v}" for k, v in counts.most_common()), flush=True)
+
+    try:
+        record()
+        elapsed = time.perf_counter() - started
+        total = sum(counts.values())
+        print(f"\n{total} cases in {elapsed:.0f} s ({elapsed / max(total, 1):.2f} s each)")
+        print("\noutcome counts:")
+        for kind in CLASSES:
+            print(f"  {kind:28s} {counts[kind]:6d}")
+        print("\nby source (mutated model, generated circuit, describe a name) and command:")
+        for source, c in sorted(by_source.items()):
+            print(f"  {source:22s} " + ", ".join(f"{k} {v}" for k, v in c.most_common()))
+        seconds.sort(reverse=True)
+        print("\nslowest cases: " + "; ".join(f"{s:.1f} s {what}" for s, what in seconds[:5]))
+        print(f"\ndistinct bad outcomes: {len(found)}")
+        for (kind, sign), (count, case, reply, _) in sorted(found.items(),
+                                                              key=lambda kv: -kv[1][0]):
+            print(f"\n=== {kind} x{count}: {sign}")
+            if args.shrink > 0 and kind != TIMEOUT:
+                case = shrink(worker, case, kind, sign, args.shrink)
+            print("  made by: " + "; ".join(case.steps)[:400])
+            print("  stderr: " + reply.stderr.strip()[-800:].replace("\n", "\n          "))
+            print("  reproducer:\n    " + case.show()[:3000].replace("\n", "\n    "))
+    finally:
+        worker.close()
+        if log:
+            log.close()
+
+
+if __name__ == "__main__":
+    main()

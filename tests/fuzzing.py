@@ -1,0 +1,873 @@
+"""Fuzzing the command line (issue 10): cases, a worker process that runs them, their outcomes.
+
+A case is a few files written into an empty folder (a circuit, with its subcircuit files when
+it has some) and the arguments of one ``injnet`` command run in that folder. Cases come from two
+hypothesis strategies:
+
+- ``mutated_models``: a shipped model or part with values, units, types, names, keys,
+  connections, subcircuit files and their parameters changed, entries deleted, duplicated or
+  restructured, garbage inserted, or the YAML text itself damaged; sometimes with a bad
+  command-line option as well;
+- ``generated_circuits``: circuits drawn from the catalogue, every declared parameter given a
+  value from its declared range (sometimes outside it), ports joined by domain.
+
+``Worker`` runs cases in a process of its own that keeps injnet imported: a case is one call of
+``injnet.cli.main.main`` with the process's standard output and error (the file descriptors, so
+that what CasADi or SUNDIALS print is caught too) sent to files. A case that outlives its time
+limit kills the worker (its whole process group), which starts again for the next case.
+
+``outcome`` sorts what happened into the classes of the README's promise ("every failure prints
+one line, ``error: <file>:<line>: <cause>``, and exits non-zero").
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import os
+import random
+import re
+import select
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+from hypothesis import strategies as st
+
+#: the seed of the fuzz tests: random unless INJNET_FUZZ_SEED gives one (pytest's header
+#: prints it)
+SEED = int(os.environ.get("INJNET_FUZZ_SEED") or random.SystemRandom().randrange(2**32))
+ROOT = Path(__file__).resolve().parents[1]
+MODELS = ROOT / "models"
+PARTS = MODELS / "parts"
+
+# ---------------------------------------------------------------------------------------
+# cases and outcomes
+# ---------------------------------------------------------------------------------------
+#: options whose value may be fuzzed; an error naming one of them is located at the argument
+OPTIONS = ("--set", "--param", "--metric", "--t-end", "--dt", "--rtol", "--max-step", "--jobs")
+
+
+@dataclass
+class Case:
+    """Files (relative path -> text or bytes), the arguments of one command run among them,
+    whether an error must name a file and line (False: the input is not a file), the options
+    whose values were fuzzed and what was done to make the case (for its reproducer)."""
+
+    files: dict[str, str | bytes]
+    argv: list[str]
+    located: bool = True
+    options: tuple[str, ...] = ()
+    steps: list[str] = field(default_factory=list)
+
+    def show(self) -> str:
+        """The case as a reproducer: each file, then the command."""
+        out = []
+        for name, text in self.files.items():
+            body = text.decode("utf-8", "backslashreplace") if isinstance(text, bytes) else text
+            out.append(f"--- {name}\n{body.rstrip()}")
+        out.append("$ injnet " + " ".join(_quoted(a) for a in self.argv))
+        return "\n".join(out)
+
+
+def _quoted(arg: str) -> str:
+    return arg if re.fullmatch(r"[\w./:=,@+-]+", arg) else repr(arg)
+
+
+@dataclass
+class Reply:
+    """What a case did: exit code, standard error, the end of standard output, seconds taken,
+    and whether it was stopped at its time limit or killed the worker."""
+
+    code: int | None
+    stderr: str
+    stdout: str = ""
+    seconds: float = 0.0
+    timeout: bool = False
+    crashed: bool = False
+
+
+OK, LOCATED, UNLOCATED = "exit 0", "located error", "unlocated error"
+MULTI_LINE, TRACEBACK, INTERNAL = "multi-line or no error line", "traceback", "internal error"
+TIMEOUT, CRASH, NOISY = "timeout", "crash", "exit 0 with stderr"
+CLASSES = (OK, LOCATED, UNLOCATED, MULTI_LINE, TRACEBACK, INTERNAL, TIMEOUT, CRASH, NOISY)
+GOOD = (OK, LOCATED)
+
+_PLACE = re.compile(r"(?:^|[\s(])([^\s:()'\"]+\.ya?ml):(\d+)\b")
+
+
+def outcome(case: Case, reply: Reply) -> str:
+    """The class of a case's outcome (one of ``CLASSES``)."""
+    if reply.timeout:
+        return TIMEOUT
+    if reply.crashed:
+        return CRASH
+    err = reply.stderr
+    if "Traceback (most recent call last)" in err:
+        return TRACEBACK
+    lines = err.strip().splitlines()
+    if reply.code == 0:
+        return NOISY if lines else OK
+    if len(lines) != 1 or not lines[0].startswith("error: "):
+        return MULTI_LINE
+    if lines[0].startswith("error: internal error ("):
+        return INTERNAL
+    return LOCATED if located(case, lines[0]) else UNLOCATED
+
+
+def located(case: Case, line: str) -> bool:
+    """Whether an error line says where the fault is: the file and a line of it, or an
+    option of the command (the one whose value was fuzzed, or another given a value); any
+    line when the input is not a file."""
+    if not case.located:
+        return True
+    for name, number in _PLACE.findall(line):
+        text = case.files.get(name) or case.files.get(Path(name).name)
+        if text is None:  # a shipped file, or one named by its absolute path
+            return int(number) >= 1
+        lines = (text.decode("utf-8", "replace") if isinstance(text, bytes) else text).count("\n")
+        if 1 <= int(number) <= lines + 1:
+            return True
+    return any(option in line for option in {*case.options, *_options(case.argv)})
+
+
+def _options(argv: list[str]) -> list[str]:
+    """The options given a value on a command line (an error may be about one of them)."""
+    return [a for a, value in zip(argv, argv[1:]) if a.startswith("--") and
+            not value.startswith("--")]
+
+
+def signature(kind: str, reply: Reply) -> str:
+    """What tells one failure from another of its class: the message with names, numbers and
+    quoted text replaced, or the exception and the place it was raised."""
+    err = reply.stderr.strip()
+    if kind == TIMEOUT:
+        return "timeout"
+    if kind in (TRACEBACK, CRASH):
+        frames = re.findall(r'File "([^"]+)", line (\d+), in (\w+)', err)
+        last = err.splitlines()[-1] if err else f"exit {reply.code}"
+        where = f"{Path(frames[-1][0]).name}:{frames[-1][2]}" if frames else ""
+        return f"{where} {last.split(':')[0]}".strip()
+    text = err.splitlines()[0] if err else f"(nothing on stderr, exit {reply.code})"
+    text = re.sub(r"'[^']*'|\"[^\"]*\"", "'…'", text)
+    text = _PLACE.sub(" FILE:N", text)
+    text = re.sub(r"[-+]?\d[\d.eE+-]*", "N", text)
+    return text[:110]
+
+
+# ---------------------------------------------------------------------------------------
+# the worker
+# ---------------------------------------------------------------------------------------
+_SERVE = "import sys; sys.path.insert(0, sys.argv[3]); from tests.fuzzing import serve; serve()"
+
+
+class Worker:
+    """A process that runs cases in-process, one at a time, each within a time limit."""
+
+    def __init__(self, timeout: float = 60.0, memory_gb: float = 8.0, recycle: int = 400) -> None:
+        self.timeout, self.memory_gb, self.recycle = timeout, memory_gb, recycle
+        self.folder = Path(tempfile.mkdtemp(prefix="injnet-fuzz-"))
+        self.process: subprocess.Popen | None = None
+        self.count = 0
+
+    def _start(self) -> None:
+        read, write = os.pipe()
+        env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONPATH": str(ROOT),
+               "INJNET_FUZZ_MEMORY": str(self.memory_gb)}
+        self.log = open(self.folder / "worker.log", "ab")  # noqa: SIM115  (lives with the process)
+        self.process = subprocess.Popen(
+            [sys.executable, "-c", _SERVE, str(write), str(self.folder), str(ROOT)],
+            stdin=subprocess.PIPE, stdout=self.log, stderr=self.log, pass_fds=(write,),
+            start_new_session=True, env=env, cwd=self.folder)
+        os.close(write)
+        self.replies = os.fdopen(read, "r")
+        self.count = 0
+        ready = self._reply(120.0)
+        if ready != "ready":
+            raise RuntimeError(f"the fuzz worker did not start: {self._log_tail()}")
+
+    def _reply(self, timeout: float) -> str | None:
+        readable, _, _ = select.select([self.replies], [], [], timeout)
+        if not readable:
+            return None
+        return self.replies.readline().strip()
+
+    def _log_tail(self) -> str:
+        self.log.flush()
+        return (self.folder / "worker.log").read_bytes()[-2000:].decode("utf-8", "replace")
+
+    def stop(self) -> None:
+        """End the worker and everything it started (its process group)."""
+        if self.process is not None:
+            try:
+                os.killpg(self.process.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            self.process.wait()
+            if self.process.stdin is not None:
+                self.process.stdin.close()
+            self.replies.close()
+            self.log.close()
+            self.process = None
+
+    def close(self) -> None:
+        self.stop()
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+    def run(self, case: Case, timeout: float | None = None) -> Reply:
+        """Run a case in a fresh folder; the reply says what it did."""
+        if self.process is None or self.count >= self.recycle:
+            self.stop()
+            self._start()
+        self.count += 1
+        where = Path(tempfile.mkdtemp(dir=self.folder, prefix="case-"))
+        try:
+            for name, text in case.files.items():
+                path = where / name
+                path.parent.mkdir(parents=True, exist_ok=True)
+                if isinstance(text, bytes):
+                    path.write_bytes(text)
+                else:
+                    path.write_text(text, encoding="utf-8", newline="")
+            request = {"dir": str(where), "argv": case.argv}
+            started = time.perf_counter()
+            assert self.process is not None and self.process.stdin is not None
+            self.process.stdin.write((json.dumps(request) + "\n").encode())
+            self.process.stdin.flush()
+            answer = self._reply(timeout or self.timeout)
+            seconds = time.perf_counter() - started
+            if answer is None or answer == "":
+                err = _read(where / ".stderr")
+                self.stop()
+                if answer is None:
+                    return Reply(None, err, seconds=seconds, timeout=True)
+                return Reply(None, err + self._log_tail(), seconds=seconds, crashed=True)
+            data = json.loads(answer)
+            return Reply(data["code"], _read(where / ".stderr"), _read(where / ".stdout")[-2000:],
+                         data["seconds"])
+        finally:
+            shutil.rmtree(where, ignore_errors=True)
+
+
+def _read(path: Path) -> str:
+    try:
+        return path.read_bytes().decode("utf-8", "replace")
+    except OSError:
+        return ""
+
+
+def serve() -> None:
+    """The worker's loop: read a request per line on stdin, run it, answer on the pipe."""
+    import resource
+    import traceback
+
+    reply_fd = int(sys.argv[1])
+    limit = int(float(os.environ.get("INJNET_FUZZ_MEMORY", "8")) * 2**30)
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    import injnet.analysis.sweep  # noqa: F401  (imported once, not in the time of a case)
+    import injnet.compiler.dae  # noqa: F401
+    import injnet.schematic  # noqa: F401
+    from injnet.cli.main import main
+
+    replies = os.fdopen(reply_fd, "w")
+    replies.write("ready\n")
+    replies.flush()
+    saved = os.dup(1), os.dup(2)
+    for line in sys.stdin:
+        request = json.loads(line)
+        folder = Path(request["dir"])
+        os.chdir(folder)
+        with open(folder / ".stdout", "wb") as out, open(folder / ".stderr", "wb") as err:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os.dup2(out.fileno(), 1)
+            os.dup2(err.fileno(), 2)
+            started = time.perf_counter()
+            try:
+                code = main(request["argv"])
+            except SystemExit as done:  # as the interpreter ends with sys.exit(main())
+                if isinstance(done.code, str):
+                    print(done.code, file=sys.stderr)
+                code = done.code if isinstance(done.code, int) else int(done.code is not None)
+            except BaseException:  # noqa: BLE001  (what the interpreter would print)
+                traceback.print_exc()
+                code = 1
+            seconds = time.perf_counter() - started
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+        os.chdir("/")
+        replies.write(json.dumps({"code": code, "seconds": seconds}) + "\n")
+        replies.flush()
+
+
+# ---------------------------------------------------------------------------------------
+# values, names and units that go wrong
+# ---------------------------------------------------------------------------------------
+UNITS = ("m", "mm", "um", "nm", "km", "MPa", "bar", "Pa", "kPa", "GPa", "psi", "atm", "kg", "g",
+         "mg", "s", "ms", "us", "ns", "min", "N", "kN", "kN/m", "N/m", "N*s/m", "deg", "rad",
+         "degC", "degF", "K", "A", "mA", "V", "kV", "ohm", "mohm", "F", "uF", "nF", "H", "mH",
+         "T", "Wb", "mm^2", "mm2", "mm^3", "mm3", "cm^3", "l", "m^3/s", "kg/s", "g/s", "kg/m^3",
+         "m^2/s", "cSt", "1", "%", "dimensionless", "rpm", "Hz", "mm/s", "m/s^2", "J", "W",
+         "mm^-1", "1/s", "A/Wb", "V/A", "m/V", "F/m", "turn", "furlong", "parsec", "")
+BAD_UNITS = ("mm/0", "(mm", "mm)", "mm**-0", "mm^", "**", "1/0", "^2", "mm^1e9", "m^-1e300",
+             "mm*" * 25 + "mm", "m" * 70, "MPa MPa", "mm mm", "mm..", "mm,", "µm", "μm", "㎜",
+             "mm\t", "10", "e3", "nan", "inf", "x", "_", "__class__", "mm)(", "((((((mm",
+             "mm/(s", "m^(1/2)", "m^0.5", "m^-2^-2", "Pa*", "*Pa", "/s", "mm**9999")
+NUMBERS = (0, -0.0, 1, -1, 2, 0.5, -1e-9, 1e-30, 1e-300, 5e-324, 1e30, 1e300, -1e300, 1.7e308,
+           10**400, -10**400, 2**63, float("nan"), float("inf"), float("-inf"), 7, 1000)
+STRINGS = ("", " ", "@", "@@", "@x", "@rail.p", "@fluid.temperature", "@a.b.c", "@1x", "@self",
+           "1e999", "1e999 Pa", "nan Pa", "inf MPa", "-0", "0x10", "1_000", "½", "1,5 mm",
+           "140MPa", "MPa 140", "140 MPa MPa", "mm", "five", "1 2", "--1", "1e", ".", "+",
+           "\t", "~", "null", "yes", "true", "[]", "{}", "0o7", "1e-400 m", "0 degC", "-300 degC",
+           "-1 K", "1e20 bar", "3 mm**-0", "0.2 mm/0", "2 (mm", "x0.8", "\u202e1", "１２", "٣",
+           "1" * 400, "9" * 40 + " mm")
+NAMES = ("", "x", "1", "1x", "a b", "a.b", "type", "name", "self", "type_name", "__class__",
+         "components", "connections", "parameters", "ports", "file", "report", "_", "ü", "x" * 300,
+         "None", "True", "port", "p", "d", "rail", "z", "cv", "tank", "inj", "fluid", "t_end")
+FILES = ("parts/nozzle.yaml", "parts/control_valve.yaml", "parts/needle_piston.yaml",
+         "parts/solenoid_injector.yaml", "parts/missing.yaml", "c.yaml", "parts", ".", "/dev/zero",
+         "/dev/null", "/proc/self/mem", "nozzle", "solenoid_injector", "../c.yaml", "", "x.yaml",
+         "/", "parts/", "parts/nozzle.yml", "control_volume", "water_hammer.yaml")
+PORT_TEXTS = ("x", ".", "a.", ".b", "a.b.c", "rail.port.p", "rail", "rail..port", "rail.port ",
+              " rail.port", "RAIL.PORT", "1.2", "@rail.p", "rail.*", "inj.", "inj.inlet.x")
+
+_scalars = st.one_of(
+    st.sampled_from(NUMBERS), st.sampled_from(STRINGS),
+    st.builds(lambda n, u: f"{n:g} {u}".strip(), st.floats(-1e6, 1e6, allow_nan=False),
+              st.sampled_from(UNITS)),
+    st.builds(lambda n, u: f"{n} {u}", st.sampled_from(("1", "0.2", "-3", "1e5", "0")),
+              st.sampled_from(BAD_UNITS)),
+    st.floats(), st.integers(), st.booleans(), st.none(),
+    st.text(max_size=12),
+)
+#: a value of any kind that a circuit file might hold by mistake
+NASTY = st.recursive(_scalars, lambda inner: st.lists(inner, max_size=3)
+                     | st.dictionaries(st.sampled_from(NAMES), inner, max_size=2), max_leaves=6)
+_tables = st.lists(st.lists(st.one_of(st.sampled_from(NUMBERS), st.sampled_from(STRINGS[:20]),
+                                      st.builds(lambda n, u: f"{n:g} {u}",
+                                                st.floats(0, 1e3, allow_nan=False),
+                                                st.sampled_from(UNITS))),
+                            min_size=0, max_size=3), max_size=4)
+GARBAGE_LINES = ("  x: 1", "\t", "- [a, b]", "{", "]", "[", "}", "&a", "*a", "x: *undefined",
+                 "!!python/object/apply:os.system ['true']", "x: !!python/name:os.system",
+                 "<<: *a", "%YAML 1.1", "---", "...", "\x01", "\x00", "\ufeff", "\x1b[2J",
+                 "a: &a [*a]", "? [1, 2]\n: 3", "x: !!binary aGVsbG8=", "x: !!set {a, b}",
+                 "x: !!timestamp 2001-12-14", "components:", "connections: []", "  - [x.y, z.w]",
+                 "#", "'", '"', "|", ">", "  " * 40 + "x: 1", "x: " + "[" * 200 + "]" * 200,
+                 "x: 0b1010", "x: 1:20", "\u2028", "x: \"\\ud800\"", "x: !!float inf",
+                 "a: &b 1\nb: *b")
+
+# ---------------------------------------------------------------------------------------
+# mutated shipped models
+# ---------------------------------------------------------------------------------------
+SHIPPED = sorted(p.name for p in MODELS.glob("*.yaml"))
+SHIPPED_PARTS = sorted(p.name for p in PARTS.glob("*.yaml"))
+#: seconds a valid model takes to compile (``check``) on this machine's cores, roughly
+HEAVY = {"common_rail_4cyl.yaml", "solenoid_injector.yaml", "piezo_injector.yaml",
+         "solenoid_injector.yaml@parts"}
+
+
+def _includes(text: str) -> bool:
+    return "type: subcircuit" in text
+
+
+def _paths(root, deepest: int = 12) -> list[tuple]:
+    """The places in a parsed YAML tree (paths of keys and indices), down to ``deepest``."""
+    found, stack = [], [((), root)]
+    while stack:
+        path, node = stack.pop()
+        found.append(path)
+        if len(path) < deepest:
+            items = node.items() if isinstance(node, dict) else \
+                enumerate(node) if isinstance(node, list) else ()
+            stack.extend(((*path, k), v) for k, v in items)
+    return sorted(found, key=lambda p: [str(k) for k in p])
+
+
+def _depth(root) -> int:
+    """How deeply a parsed YAML tree nests (a mutated file may nest hundreds of lists)."""
+    deepest, stack = 0, [(0, root)]
+    while stack:
+        depth, node = stack.pop()
+        deepest = max(deepest, depth)
+        if deepest > 50:
+            break
+        children = node.values() if isinstance(node, dict) else node if isinstance(node, list) \
+            else ()
+        stack.extend((depth + 1, child) for child in children)
+    return deepest
+
+
+def _get(root, path):
+    for key in path:
+        root = root[key]
+    return root
+
+
+def _port_texts(data) -> list[str]:
+    """Port names a circuit's connections might be given: its components' names with the
+    catalogue's port names, and malformed ones."""
+    from injnet.core.component import component_types
+
+    names = list((data.get("components") or {}) if isinstance(data, dict) else []) or ["x"]
+    ports = sorted({p for cls in component_types().values() for p in cls.ports}
+                   | {"inlet", "return", "cylinder", "gallery", "needle", "p", "n"})
+    return [f"{c}.{p}" for c in names[:12] for p in ports[:40]] + list(PORT_TEXTS)
+
+
+@st.composite
+def _value_for(draw, key, old, ports):
+    """A replacement value for the entry ``key`` (a parameter value, a type, a file, a port)."""
+    from injnet.core.component import component_types
+
+    if key == "type":
+        return draw(st.sampled_from([*component_types(), "subcircuit", "", "Orifice", "orifce",
+                                     "fluid", 1, None, ["orifice"], "iso4113"]))
+    if key == "file":
+        return draw(st.sampled_from(FILES) | NASTY)
+    if key == "model":
+        return draw(st.sampled_from(["iso4113", "constant", "ISO4113", "water", "", 1]) | NASTY)
+    if isinstance(old, str) and "." in old and not old[:1].isdigit() and draw(st.booleans()):
+        return draw(st.sampled_from(ports))
+    number = _number_of(old)
+    if number is not None and draw(st.booleans()):
+        factor = draw(st.sampled_from((0, -1, 1e-30, 1e-9, 0.5, 2, 10, 1e9, 1e30, 1e300,
+                                       float("nan"), float("inf"))))
+        unit = old.split(None, 1)[1] if isinstance(old, str) and " " in old.strip() else ""
+        if draw(st.booleans()):
+            unit = draw(st.sampled_from(UNITS + BAD_UNITS))
+        scaled = number * factor
+        return f"{scaled:g} {unit}".strip() if unit or draw(st.booleans()) else scaled
+    if isinstance(old, list) and draw(st.booleans()):
+        return draw(_tables)
+    return draw(NASTY)
+
+
+def _number_of(value) -> float | None:
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, (int, float)):
+        return float(value) if abs(value) < 1e308 else None
+    if isinstance(value, str):
+        match = re.match(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)", value)
+        return float(match.group(1)) if match else None
+    return None
+
+
+@st.composite
+def _tree_mutation(draw, data, steps: list[str]):
+    """One change of a parsed circuit file, in place."""
+    paths = [p for p in _paths(data) if p]
+    if not paths:
+        return data
+    path = draw(st.sampled_from(paths))
+    parent, key = _get(data, path[:-1]), path[-1]
+    old = parent[key]
+    ops = ["value", "value", "value", "delete", "duplicate", "insert", "restructure"]
+    if isinstance(parent, dict):
+        ops += ["rename", "rename"]
+    op = draw(st.sampled_from(ops))
+    where = ".".join(map(str, path))
+    if op == "value":
+        parent[key] = draw(_value_for(key if isinstance(key, str) else path[-2] if len(path) > 1
+                                      else "", old, _port_texts(data)))
+        steps.append(f"{where} = {parent[key]!r}"[:200])
+    elif op == "delete":
+        del parent[key]
+        steps.append(f"deleted {where}")
+    elif op == "duplicate":
+        if isinstance(parent, list):
+            parent.insert(key, copy.deepcopy(old))
+        else:
+            new = draw(st.sampled_from([f"{key}2", f"{key}_", *parent, *NAMES]))
+            parent[new] = copy.deepcopy(old)
+        steps.append(f"duplicated {where}")
+    elif op == "insert":
+        target = old if isinstance(old, (dict, list)) else parent
+        value = draw(NASTY)
+        if isinstance(target, dict):
+            name = draw(st.sampled_from(NAMES) | st.text(max_size=8))
+            target[name] = value
+        else:
+            target.insert(draw(st.integers(0, len(target))), value)
+        steps.append(f"inserted {value!r} into {where}"[:200])
+    elif op == "restructure":
+        if isinstance(old, dict):
+            parent[key] = [[k, v] for k, v in old.items()] if draw(st.booleans()) else list(old)
+        elif isinstance(old, list):
+            parent[key] = {str(k): v for k, v in enumerate(old)} if draw(st.booleans()) else \
+                (old[0] if old else None)
+        else:
+            parent[key] = draw(st.sampled_from([[old], {"value": old}, {old: old}
+                                                if isinstance(old, (str, int)) else [old, old]]))
+        steps.append(f"restructured {where}")
+    else:  # rename a key: to a sibling's name, a bad name, or a near miss
+        siblings = [k for k in parent if k != key]
+        new = draw(st.sampled_from([*siblings, *NAMES, f"{key}x", str(key)[:-1] or "k",
+                                    str(key).upper()]) | st.text(max_size=8))
+        items = list(parent.items())
+        parent.clear()
+        for k, v in items:
+            parent[new if k == key else k] = v
+        steps.append(f"renamed {where} -> {new!r}")
+    return data
+
+
+@st.composite
+def _text_mutation(draw, text: str, steps: list[str]) -> str | bytes:
+    """One change of a file's text: lines deleted, repeated, moved, re-indented, garbage
+    inserted, characters changed, the file cut short or encoded otherwise."""
+    lines = text.split("\n")
+    op = draw(st.sampled_from(["delete", "repeat", "swap", "indent", "garbage", "garbage",
+                               "char", "cut", "encoding"]))
+    k = draw(st.integers(0, max(len(lines) - 1, 0)))
+    if op == "delete":
+        del lines[k]
+    elif op == "repeat":
+        lines.insert(k, lines[k])
+    elif op == "swap":
+        j = draw(st.integers(0, max(len(lines) - 1, 0)))
+        lines[k], lines[j] = lines[j], lines[k]
+    elif op == "indent":
+        shift = draw(st.sampled_from([-4, -2, -1, 1, 2, 4]))
+        lines[k] = lines[k][-shift:] if shift < 0 else " " * shift + lines[k]
+    elif op == "garbage":
+        lines.insert(k, draw(st.sampled_from(GARBAGE_LINES) | st.text(max_size=30)))
+    elif op == "char":
+        if lines[k]:
+            i = draw(st.integers(0, len(lines[k]) - 1))
+            lines[k] = lines[k][:i] + draw(st.characters()) + lines[k][i + 1:]
+    elif op == "cut":
+        cut = draw(st.integers(0, len(text)))
+        steps.append(f"text cut at {cut}")
+        return text[:cut]
+    else:
+        how = draw(st.sampled_from(["utf-16", "latin-1", "bom", "crlf", "cr", "tabs", "empty",
+                                    "huge"]))
+        steps.append(f"text: {how}")
+        if how == "utf-16":
+            return text.encode("utf-16")
+        if how == "latin-1":
+            return (text + "# é ÿ\n").encode("latin-1", "replace")
+        if how == "bom":
+            return "\ufeff" + text
+        if how == "crlf":
+            return text.replace("\n", "\r\n")
+        if how == "cr":
+            return text.replace("\n", "\r")
+        if how == "tabs":
+            return text.replace("  ", "\t")
+        if how == "empty":
+            return ""
+        return text + "# " + "x" * 100 + "\n" * 2000
+    steps.append(f"text: {op} at line {k + 1}")
+    return "\n".join(lines)
+
+
+def _dump(data) -> str:
+    try:
+        return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, allow_unicode=True,
+                              width=100)
+    except (yaml.YAMLError, ValueError, TypeError, RecursionError):
+        return yaml.safe_dump(repr(data))
+
+
+def _bundle(name: str) -> tuple[str, dict[str, str | bytes]]:
+    """A shipped model (or part, as a circuit of its own) as case files: the top file
+    ``c.yaml`` and, when it includes subcircuits, the parts beside it (found first, so that
+    they can be mutated)."""
+    path = PARTS / name[:-6] if name.endswith("@parts") else MODELS / name
+    text = path.read_text()
+    files: dict[str, str | bytes] = {"c.yaml": text}
+    if _includes(text):  # a part includes its siblings by their bare names
+        folder = "" if path.parent == PARTS else "parts/"
+        for part in SHIPPED_PARTS:
+            files[f"{folder}{part}"] = (PARTS / part).read_text()
+    return text, files
+
+
+def model_names(light: bool = False) -> list[str]:
+    """The shipped models and parts that cases are made from (``light``: without the
+    models that take seconds to compile)."""
+    names = SHIPPED + [f"{p}@parts" for p in SHIPPED_PARTS]
+    return [n for n in names if not (light and n in HEAVY)]
+
+
+@st.composite
+def mutated_models(draw, names: list[str] | None = None, commands: tuple[str, ...] | None = None,
+                   heavy_commands: tuple[str, ...] = ("describe", "draw")):
+    """A case: a shipped model or part with one to three mutations, and a command on it.
+    Models in ``HEAVY`` get only ``heavy_commands`` (those that do not compile), unless
+    ``names`` is given."""
+    name = draw(st.sampled_from(names or model_names()))
+    _, files = _bundle(name)
+    steps = [f"from {name}"]
+    targets = list(files)
+    for _ in range(draw(st.integers(1, 3))):
+        target = draw(st.sampled_from(targets)) if draw(st.integers(0, 3)) == 0 else "c.yaml"
+        text = files[target]
+        if isinstance(text, bytes):
+            continue
+        if draw(st.integers(0, 3)) > 0:  # a change of the parsed file
+            try:
+                data = yaml.safe_load(text)
+            except yaml.YAMLError:
+                data = None
+            if isinstance(data, (dict, list)) and _depth(data) < 12:
+                before = len(steps)
+                data = draw(_tree_mutation(data, steps))
+                steps[before:] = [f"{target}: {s}" for s in steps[before:]]
+                files[target] = _dump(data)
+                continue
+        before = len(steps)
+        files[target] = draw(_text_mutation(text, steps))
+        steps[before:] = [f"{target}: {s}" for s in steps[before:]]
+    allowed = commands or COMMANDS
+    if name in HEAVY and names is None:
+        allowed = tuple(c for c in allowed if c in heavy_commands)
+    argv, options = draw(_command(allowed, _keys_of(_bundle(name)[0])))
+    return Case(files, argv, located=True, options=options, steps=steps)
+
+
+def _keys_of(text: str) -> tuple[list[str], list[str]]:
+    """Parameter keys (component.parameter) and result columns (component.variable) of a
+    circuit's own components, for --set, --param and --metric."""
+    from injnet.core.component import component_types
+
+    data = yaml.safe_load(text) if text else None
+    components = data.get("components") if isinstance(data, dict) else None
+    keys, columns = [], []
+    types = component_types()
+    for name, spec in (components or {}).items():
+        cls = types.get(spec.get("type")) if isinstance(spec, dict) else None
+        if cls is None:
+            continue
+        keys += [f"{name}.{p}" for p, decl in cls.parameters.items() if not decl.curve]
+        columns += [f"{name}.{v}" for v, d in {**cls.states, **cls.variables}.items()
+                    if d.indices is None]
+    return keys or ["rail.p"], columns or ["cv.p"]
+
+
+COMMANDS = ("check", "check", "check", "simulate", "simulate", "describe", "draw", "sweep")
+_SET_VALUES = st.sampled_from(STRINGS) | st.builds(
+    lambda n, u: f"{n}{u}", st.sampled_from(("1", "0", "-1", "1e300", "1e-30", "nan", "2.5")),
+    st.sampled_from(UNITS + BAD_UNITS))
+_GRIDS = st.sampled_from(("1:1e19:1", "x0.8,x1", "x0.8,xnan", "a,b", "", ":", "1:2:0", "2:1:1",
+                          "1,2,3 mm", "x", "1e300,1e301", "1:2:0.5 furlong", "x1e300", "0,0",
+                          "1:3:1:1", "--", "@rail.p", ",,,", "1 MPa,2 mm", "1:1:1"))
+_METRICS = st.sampled_from(("m=max(nothing)", "=max(a)", "m=foo({c})", "m", "m=max({c}",
+                            "m=max({c})", "m=first_above({c}, furlong)", "m=mean()", "m=max(time)",
+                            "m=max({c}) extra", "max(x)=y", "m=first_above({c}, 1e999 mm)",
+                            "m=min({c})", "m==max({c})", "m=max({c}, {c})"))
+_TIMES = st.sampled_from(("0", "-1 ms", "1e999s", "nan s", "1 furlong", "ms", "1e-300 s", "1e9 s",
+                          "0.05 ms", "1 ms", "", "1e-9 s", "x", "1 MPa", "inf ms"))
+_RTOLS = st.sampled_from(("0", "-1", "1", "1e-14", "nan", "inf", "1e-3", "x", "1e-2", "1e-12"))
+
+
+@st.composite
+def _command(draw, allowed: tuple[str, ...], keys: tuple[list[str], list[str]]):
+    """The arguments of one command on ``c.yaml``, sometimes with a fuzzed option; returns
+    (argv, the fuzzed options)."""
+    params, columns = keys
+    command = draw(st.sampled_from(allowed))
+    t_end = draw(st.sampled_from(("0.02 ms", "0.05 ms", "0.1 ms")))
+    column = draw(st.sampled_from(columns))
+    if command == "check":
+        argv = ["check", "c.yaml"]
+    elif command == "describe":
+        argv = ["describe", "c.yaml"]
+    elif command == "draw":
+        argv = ["draw", "c.yaml", "-o", draw(st.sampled_from(("d.svg", "d.png", "d.pdf")))]
+    elif command == "simulate":
+        argv = ["simulate", "c.yaml", "--t-end", t_end, "--rtol", "1e-4"]
+        if draw(st.integers(0, 4)) == 0:
+            argv += ["--out", draw(st.sampled_from(("r.csv", "r.parquet")))]
+    else:
+        key = draw(st.sampled_from(params))
+        argv = ["sweep", "c.yaml", "--param", f"{key}=x0.9,x1", "--metric", f"m=max({column})",
+                "--jobs", "1", "--quiet", "--out", "s.csv", "--t-end", t_end]
+    options: tuple[str, ...] = ()
+    if command in ("simulate", "sweep") and draw(st.integers(0, 3)) == 0:
+        option = draw(st.sampled_from(("--set", "--t-end", "--rtol", "--param", "--metric")
+                                      if command == "sweep" else
+                                      ("--set", "--t-end", "--rtol", "--dt", "--max-step")))
+        key = draw(st.sampled_from(params) | st.sampled_from(("x", "x.y", "fluid.temperature",
+                                                              "fluid.x", ".", "a.b.c", "")))
+        if option == "--set":
+            argv += ["--set", f"{key}={draw(_SET_VALUES)}"]
+        elif option == "--param":
+            argv[3] = f"{key}={draw(_GRIDS)}"
+        elif option == "--metric":
+            argv[5] = draw(_METRICS).format(c=column)
+        elif option == "--rtol":
+            argv = _replace_option(argv, "--rtol", draw(_RTOLS))
+        else:
+            argv = _replace_option(argv, option, draw(_TIMES))
+        options = (option,)
+    return [a.replace("\x00", "") for a in argv], options
+
+
+def _replace_option(argv: list[str], option: str, value: str) -> list[str]:
+    if option in argv:
+        out = list(argv)
+        out[out.index(option) + 1] = value
+        return out
+    return [*argv, option, value]
+
+
+# ---------------------------------------------------------------------------------------
+# generated circuits
+# ---------------------------------------------------------------------------------------
+#: the span of values drawn for a parameter of each SI unit (log-uniform), and a unit it is
+#: sometimes written in with its factor
+MAGNITUDES = {"m": (1e-6, 1e-2, "mm", 1e-3), "m^2": (1e-10, 1e-5, "mm^2", 1e-6),
+              "m^3": (1e-10, 1e-6, "mm^3", 1e-9), "Pa": (1e5, 2e8, "MPa", 1e6),
+              "N": (0.1, 100.0, "N", 1.0), "N/m": (1e3, 1e7, "kN/m", 1e3),
+              "N*s/m": (0.1, 100.0, "N*s/m", 1.0), "kg": (1e-4, 0.1, "g", 1e-3),
+              "s": (1e-6, 1e-3, "ms", 1e-3), "ohm": (0.1, 10.0, "ohm", 1.0),
+              "F": (1e-7, 1e-5, "uF", 1e-6), "V": (1.0, 200.0, "V", 1.0),
+              "A": (0.1, 20.0, "A", 1.0), "T": (0.5, 2.0, "T", 1.0),
+              "rad": (0.1, 1.5, "deg", math.pi / 180), "rad/s": (10.0, 1000.0, "rad/s", 1.0),
+              "A/Wb": (1e5, 1e8, "A/Wb", 1.0), "V/A": (10.0, 1000.0, "V/A", 1.0),
+              "m/V": (1e-10, 1e-9, "m/V", 1.0), "F/m": (1e-9, 1e-7, "F/m", 1.0),
+              "m^3/(s*Pa)": (1e-16, 1e-12, "m^3/(s*Pa)", 1.0), "m/s": (1e-3, 1.0, "mm/s", 1e-3),
+              "kg/s": (1e-5, 1e-2, "g/s", 1e-3), "K": (290.0, 390.0, "K", 1.0),
+              "kg/m^3": (700.0, 900.0, "kg/m^3", 1.0), "m^2/s": (1e-6, 1e-5, "mm^2/s", 1e-6)}
+GROUND = {"hydraulic": ("tank", "port"), "mechanical": ("fixed", "flange"),
+          "electrical": ("ground", "pin"), "magnetic": ("magnetic_ground", "m")}
+
+
+@st.composite
+def _number(draw, decl):
+    """A value of a declared parameter: inside its range and of a magnitude of its unit
+    (one in ten anywhere, to be refused), as a number or a quantity string."""
+    if draw(st.integers(0, 9)) == 0:
+        return draw(_scalars)
+    if decl.choices:
+        return draw(st.sampled_from(decl.choices))
+    if decl.unit == "1":
+        if decl.min is not None and decl.min >= 1 or decl.structural:
+            return draw(st.integers(max(1, int(decl.min or 1)), 6))
+        high = decl.max if decl.max is not None else 3.0
+        low = decl.min if decl.min is not None else -high
+        return round(draw(st.floats(low, high)), 4)
+    low, high, unit, factor = MAGNITUDES.get(decl.unit, (1e-3, 1.0, "", 1.0))
+    value = 10 ** draw(st.floats(math.log10(low), math.log10(high)))
+    if decl.min is None and draw(st.integers(0, 3)) == 0:
+        value = -value
+    if decl.max is not None:
+        value = min(value, decl.max)
+    value = float(f"{value:.4g}")
+    if unit and draw(st.integers(0, 2)) == 0:
+        return f"{value / factor:.4g} {unit}"
+    return value
+
+
+@st.composite
+def _parameter(draw, decl):
+    if decl.curve:
+        low, high, _, _ = MAGNITUDES.get(decl.curve, (1e-4, 1e-3, "", 1.0))
+        xs = sorted({float(f"{10 ** draw(st.floats(math.log10(low), math.log10(high))):.3g}")
+                     for _ in range(draw(st.integers(2, 4)))})
+        if len(xs) < 2:
+            xs = [0.0, high]
+        return [[x, round(draw(st.floats(0.3, 0.95)), 3)] for x in xs]
+    if decl.table and draw(st.integers(0, 3)) == 0:
+        times = sorted({round(draw(st.floats(0, 1e-4)), 9) for _ in range(draw(st.integers(2, 4)))})
+        if len(times) < 2:
+            times = [0.0, 1e-4]
+        return [[t, draw(_number(decl))] for t in times]
+    return draw(_number(decl))
+
+
+def _acceptable(cls, name: str, spec: dict[str, object]) -> bool:
+    """Whether a component type takes these values (its parameter and cross checks)."""
+    from injnet.core.errors import InjnetError
+
+    try:
+        cls(name, {k: v for k, v in spec.items() if k != "type"})
+    except (InjnetError, ValueError, TypeError):
+        return False
+    return True
+
+
+@st.composite
+def generated_circuits(draw, commands: tuple[str, ...] | None = None, largest: int = 8):
+    """A case: a circuit of one to ``largest`` components drawn from the catalogue, each
+    port joined to others of its domain (or, rarely, of another), and a command on it."""
+    from injnet.core.component import component_types
+
+    types = component_types()
+    n = draw(st.integers(1, largest))
+    components: dict[str, dict] = {}
+    nodes: dict[str, list[list[str]]] = {}
+    for k in range(n):
+        type_name = draw(st.sampled_from(sorted(types)))
+        cls = types[type_name]
+        name = f"{type_name.split('_')[0][:4]}{k}"
+        for _ in range(4):  # most tries end at a component its own checks accept
+            spec: dict[str, object] = {"type": type_name}
+            for pname, decl in cls.parameters.items():
+                chance = 19 if decl.required else 4
+                if draw(st.integers(0, 19)) < chance:
+                    spec[pname] = draw(_parameter(decl))
+            if _acceptable(cls, name, spec) or draw(st.integers(0, 3)) == 0:
+                break
+        components[name] = spec
+        for pname, port in cls.ports.items():
+            if port.optional and draw(st.booleans()):
+                continue
+            domain = port.domain.name
+            if draw(st.integers(0, 29)) == 0:
+                domain = draw(st.sampled_from(sorted(GROUND)))
+            pool = nodes.setdefault(domain, [])
+            k_node = draw(st.integers(0, len(pool)))
+            if k_node == len(pool):
+                pool.append([])
+            pool[k_node].append(f"{name}.{pname}")
+    for domain, pool in nodes.items():
+        for k, node in enumerate(pool):
+            if len(node) == 1 and draw(st.integers(0, 3)) > 0:
+                ground, port = GROUND[domain]
+                components[f"g_{domain[:4]}{k}"] = {"type": ground}
+                node.append(f"g_{domain[:4]}{k}.{port}")
+    fluid: dict[str, object] = {"model": "iso4113"}
+    if draw(st.booleans()):
+        fluid["temperature"] = draw(st.sampled_from(("40 degC", "20 degC", "120 degC", 330.0)))
+    else:
+        fluid = {"model": "constant", "density": 830.0, "bulk_modulus": "1.5 GPa",
+                 "viscosity": 2.5e-6}
+    data = {"circuit": "generated", "fluid": fluid, "components": components,
+            "connections": [node for pool in nodes.values() for node in pool if len(node) > 1],
+            "simulation": {"t_end": draw(st.sampled_from(("0.05 ms", "0.1 ms", 1e-5))),
+                           "rtol": 1e-4}}
+    steps = [f"generated: {', '.join(s['type'] for s in components.values())}"]
+    files: dict[str, str | bytes] = {"c.yaml": _dump(data)}
+    params = [f"{c}.{p}" for c, s in components.items() for p in s if p != "type"]
+    columns = [f"{c}.{v}" for c, s in components.items()
+               for v, d in {**types[s["type"]].states, **types[s["type"]].variables}.items()
+               if d.indices is None]
+    argv, options = draw(_command(commands or COMMANDS, (params or ["x.y"], columns or ["x.y"])))
+    return Case(files, argv, located=True, options=options, steps=steps)
+
+
+@st.composite
+def described_names(draw):
+    """A case: ``injnet describe`` of a name that may be a type, a fluid, a shipped model or
+    part, or nothing (not a file of the case: any one-line error will do)."""
+    from injnet.core.component import component_types
+
+    name = draw(st.sampled_from([*component_types(), "iso4113", "constant", "parts/nozzle.yaml",
+                                 "nozzle", "solenoid_injector", "x", "", ".", "/", "/dev/zero",
+                                 "orifce", "subcircuit", "parts", "-", "--x"]) | st.text(max_size=10))
+    return Case({}, ["describe", name.replace("\x00", "")], located=False,
+                steps=[f"describe {name!r}"])

@@ -1,0 +1,70 @@
+"""Fuzzing the command line (issue 10): for any mutated shipped model, generated circuit or
+described name, ``injnet`` exits 0, or exits non-zero with exactly one line on stderr starting
+with ``error:`` that names the file and line (or the option whose value was bad), no
+traceback, within a time limit.
+
+The cases and the worker process that runs them are in ``tests/fuzzing.py``; the seed is
+printed in pytest's header (``INJNET_FUZZ_SEED=N`` repeats a run, ``INJNET_FUZZ_EXAMPLES=N``
+scales it). ``benchmarks/fuzz_campaign.py`` runs the same cases by the ten thousand.
+"""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from hypothesis import HealthCheck, given, seed, settings
+
+from tests.fuzzing import (
+    GOOD,
+    SEED,
+    Worker,
+    described_names,
+    generated_circuits,
+    mutated_models,
+    outcome,
+)
+
+EXAMPLES = int(os.environ.get("INJNET_FUZZ_EXAMPLES", "100"))
+#: seconds a case may take: a valid case here takes at most a few (a check of an injector)
+LIMIT = 60.0
+
+_FUZZ = settings(deadline=None, database=None, print_blob=True,
+                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                        HealthCheck.large_base_example,
+                                        HealthCheck.function_scoped_fixture])
+
+
+@pytest.fixture(scope="module")
+def worker():
+    running = Worker(timeout=LIMIT)
+    yield running
+    running.close()
+
+
+def _clean(worker: Worker, case) -> None:
+    reply = worker.run(case)
+    kind = outcome(case, reply)
+    assert kind in GOOD, (f"{kind} in {reply.seconds:.1f} s (INJNET_FUZZ_SEED={SEED}):\n"
+                          f"{reply.stderr.strip()[-3000:]}\n{case.show()[:4000]}")
+
+
+@seed(SEED)
+@settings(_FUZZ, max_examples=EXAMPLES)
+@given(case=mutated_models())
+def test_mutated_models(worker, case):
+    _clean(worker, case)
+
+
+@seed(SEED)
+@settings(_FUZZ, max_examples=EXAMPLES * 3 // 5)
+@given(case=generated_circuits())
+def test_generated_circuits(worker, case):
+    _clean(worker, case)
+
+
+@seed(SEED)
+@settings(_FUZZ, max_examples=EXAMPLES // 5)
+@given(case=described_names())
+def test_described_names(worker, case):
+    _clean(worker, case)
