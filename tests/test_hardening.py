@@ -62,12 +62,37 @@ def one_error_line(capsys, code: int) -> str:
      "q: &q [*p, *p]\nr: &r [*q, *q]\ns: &s [*r, *r]\nt: &t [*s, *s]\nu: &u [*t, *t]\n"
      "components: {x: {type: tank, p: *u}}\nconnections: []\n", "aliases"),
     ("report: {injector: {nozzle: cv, needle: cv}}\n" + GOOD, "(chamber) has no result"),
+    ("components:\n  t: {type: tank, p: '@'}\nconnections: []\n", "parameter 't.p': '@' is not a "
+     "reference"),
+    ("parameters: {q: '@t.p'}\ncomponents:\n  t: {type: tank, p: '@ x'}\nconnections: []\n",
+     "'@ x' is not a reference"),
+    ("components:\n  t: {type: tank}\n  s: {type: subcircuit, file: ''}\nconnections: []\n",
+     "subcircuit file '' not found"),
 ])
 def test_bad_yaml_is_one_located_line(text, fragment, tmp_path, capsys):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
     line = one_error_line(capsys, main(["check", str(path)]))
     assert fragment in line and str(path) in line
+
+
+def test_a_file_cut_short_names_its_last_line(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text("{\n#")  # libyaml places the end one line below the last
+    assert f"{path}:2: YAML syntax error" in one_error_line(capsys, main(["check", str(path)]))
+
+
+def test_an_unknown_port_is_refused_at_load_by_every_command(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text(GOOD.replace("[rail.port, z.a]", "[rail.port, z.m]"))
+    for argv in (["check", str(path)], ["draw", str(path), "-o", str(tmp_path / "c.svg")]):
+        line = one_error_line(capsys, main(argv))
+        assert f"{path}:7: component 'z' (orifice) has no port 'm'; ports: a, b" in line
+
+
+@pytest.mark.parametrize("name", ["", "."])
+def test_describe_of_no_name(name, capsys):
+    assert "unknown component type" in one_error_line(capsys, main(["describe", name]))
 
 
 @pytest.mark.parametrize("make, fragment", [
@@ -99,7 +124,9 @@ def test_an_unreadable_file(tmp_path, capsys, monkeypatch):
 
 # --- run settings and their limits ------------------------------------------------------
 @pytest.mark.parametrize("args, fragment", [
-    (["--rtol", "0"], "rtol 0 is out of range"), (["--rtol", "nan"], "not a finite number"),
+    (["--rtol", "0"], "--rtol: rtol 0 is out of range"), (["--rtol", "nan"], "not a finite number"),
+    (["--t-end", "0"], "--t-end 0: must be > 0 s"), (["--max-step=-1us"], "--max-step -1us"),
+    (["--set", "rail.q=1"], "--set rail.q: component 'rail' (pressure_source) has no parameter"),
     (["--rtol", "1e-14"], "out of range"), (["--rtol", "1"], "out of range"),
     (["--dt", "0s"], "must be > 0"), (["--t-end", "1e999s"], "not a finite number"),
     (["--t-end", "1e6s", "--dt", "1us"], "too fine"),
@@ -178,10 +205,19 @@ def test_files_are_written_whole_or_not_at_all(tmp_path):
 
 
 def test_a_study_whose_runs_all_fail_exits_non_zero(tmp_path, capsys):
-    out = tmp_path / "n.csv"
-    code = main(["nozzle-study", "solenoid_injector", "--holes", "3", "--total-area", "-1 mm^2",
-                 "--out", str(out), "--quiet"])
-    assert code != 0 and "error:" in capsys.readouterr().err
+    path, out = tmp_path / "c.yaml", tmp_path / "s.csv"
+    path.write_text(GOOD)  # the orifice has a diameter: an area as well is refused
+    code = main(["sweep", str(path), "--param", "z.area=1,2mm^2", "--metric", "m=max(cv.p)",
+                 "--out", str(out), "--quiet", "--jobs", "1"])
+    line = one_error_line(capsys, code)  # with the first run's cause, located
+    assert "2 of 2 runs failed" in line and (f"the first: {path}:3: component 'z' (orifice): "
+                                             "give exactly one of") in line
+    assert line.endswith("(with z.area overridden)")
+
+
+def test_a_nozzle_study_of_no_area_is_refused_before_its_runs(capsys):
+    code = main(["nozzle-study", "solenoid_injector", "--holes", "3", "--total-area", "-1 mm^2"])
+    assert "--total-area -1 mm^2: the total hole area must be > 0" in one_error_line(capsys, code)
 
 
 # --- signals: Ctrl-C and SIGTERM end a sweep with its workers, rows kept -------------------

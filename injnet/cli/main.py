@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import io
+import math
 import os
 import sys
 from collections.abc import Sequence
@@ -48,13 +49,36 @@ def _load(name_or_path: str):
     return load_circuit(circuit_file(name_or_path))
 
 
-def _option_time(flag: str, value: str | None) -> float | None:
+def _option_time(flag: str, value: str | None, zero: bool = False) -> float | None:
+    """A time option in seconds ("5 ms"), refused with the option's name unless it is > 0
+    (``zero``: >= 0)."""
     from ..core.units import to_si
 
+    if not value:
+        return None
     try:
-        return to_si(value, "s") if value else None
+        seconds = to_si(value, "s")
     except InjnetError as err:
         raise InjnetError(f"{flag} {value}: {err.message}") from None
+    if seconds < 0 or (seconds == 0 and not zero):
+        raise InjnetError(f"{flag} {value}: must be {'>=' if zero else '>'} 0 s"
+                          + (" (0: no limit)" if zero else ""))
+    return seconds
+
+
+def _option_rtol(value: float | None) -> float | None:
+    """--rtol, refused with the option's name outside the range IDAS can work with."""
+    from ..solver.compiled import RTOL_RANGE
+
+    if value is None:
+        return None
+    low, high = RTOL_RANGE
+    if not math.isfinite(value):
+        raise InjnetError(f"--rtol {value}: not a finite number")
+    if not low <= value <= high:
+        raise InjnetError(f"--rtol: rtol {value:g} is out of range (IDAS needs {low:g} <= rtol "
+                          f"<= {high:g})")
+    return value
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -68,9 +92,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.columns and not args.plot:
         raise InjnetError("--columns chooses what --plot draws: give --plot FIGURE.png too")
     results = simulate(circuit, t_end=_option_time("--t-end", args.t_end),
-                       dt=_option_time("--dt", args.dt), rtol=args.rtol,
-                       max_step=_option_time("--max-step", args.max_step),
-                       overrides=_parse_sets(args.set or []))
+                       dt=_option_time("--dt", args.dt), rtol=_option_rtol(args.rtol),
+                       max_step=_option_time("--max-step", args.max_step, zero=True),
+                       overrides=_fixed_overrides(circuit, args.set))
     stats = results.stats
     print(f"{circuit.name}: simulated {results.time[-1] * 1e3:.4g} ms in "
           f"{stats['wall_time'] * 1e3:.1f} ms ({int(stats['nsteps'])} steps), "
@@ -228,8 +252,13 @@ def _cmd_nozzle(args: argparse.Namespace) -> int:
     if not counts or min(counts) < 1:
         raise InjnetError(f"--holes '{args.holes}': at least one count >= 1")
     holes = circuit.components[nozzle]
-    area = to_si(args.total_area, "m^2") if args.total_area else \
-        float(holes.values["n"]) * np.pi / 4 * float(holes.values["d"]) ** 2
+    try:
+        area = to_si(args.total_area, "m^2") if args.total_area else \
+            float(holes.values["n"]) * np.pi / 4 * float(holes.values["d"]) ** 2
+    except InjnetError as err:
+        raise InjnetError(f"--total-area {args.total_area}: {err.message}") from None
+    if not area > 0:
+        raise InjnetError(f"--total-area {args.total_area}: the total hole area must be > 0")
     fixed = _fixed_overrides(circuit, args.set)
     out = _study_file(args.out, circuit.name, "_nozzle.csv")
     _check_figure(args.plot)
@@ -267,11 +296,13 @@ def _study_file(given: str | None, circuit_name: str, suffix: str) -> str:
 
 
 def _failures(rows: list[dict], out: str) -> int:
-    """The exit code of a study: 1 when runs failed (said on stderr, with how many)."""
-    failed = sum(1 for r in rows if r.get("error"))
+    """The exit code of a study: 1 when runs failed (said on stderr, with how many and the
+    first one's cause)."""
+    failed = [r["error"] for r in rows if r.get("error")]
     if failed:
-        print(f"error: {failed} of {len(rows)} runs failed (their rows in {out} say why)",
-              file=sys.stderr)
+        first = " ".join(str(failed[0]).split())
+        print(f"error: {len(failed)} of {len(rows)} runs failed (their rows in {out} say why); "
+              f"the first: {first}", file=sys.stderr)
     return 1 if failed else 0
 
 

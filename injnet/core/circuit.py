@@ -21,6 +21,7 @@ from .component import Component, component_type
 from .declarations import Parameter, Ref, Table
 from .errors import CircuitError, InjnetError, suggest
 from .fluid import Fluid, make_fluid
+from .ports import Port
 from .units import same_dimension
 
 Connection = tuple[str, ...]
@@ -172,6 +173,20 @@ class Circuit:
             raise CircuitError(f"a connection joins at least two ports, got {list(ports)}")
         self.connections.append(tuple(ports))
 
+    def port(self, text: str) -> Port:
+        """The port that "component.port" names (component names may be dotted paths); a
+        clear error naming the nearest components or ports when there is none."""
+        comp_name, _, port_name = text.rpartition(".")
+        if comp_name not in self.components:
+            raise CircuitError(f"connection names unknown component '{comp_name}' in '{text}'"
+                               f"{suggest(comp_name, self.components)}")
+        comp = self.components[comp_name]
+        if port_name not in comp.ports:
+            raise CircuitError(f"component '{comp_name}' ({comp.type_name}) has no port "
+                               f"'{port_name}'{suggest(port_name, comp.ports)}; ports: "
+                               f"{', '.join(comp.ports)}")
+        return comp.ports[port_name]
+
     def set_fluid(self, model: str, **parameters: object) -> None:
         self.fluid = make_fluid(model, **parameters)
 
@@ -298,7 +313,14 @@ class Circuit:
                 owner, _, param = key.rpartition(".")
                 if owner == name and param not in values:
                     values[param] = value
-            copy.components[name] = type(comp)(name, values, links)
+            try:
+                copy.components[name] = type(comp)(name, values, links)
+            except CircuitError as err:  # the new values break a check of the component
+                changed = [k for k in converted if k.rpartition(".")[0] == name]
+                place = self.where.get(f"components.{name}")
+                raise CircuitError(err.message + (f" (with {', '.join(changed)} overridden)"
+                                                  if changed else ""),
+                                   f"{place}: {err.where}" if place else err.where) from None
         return copy
 
     def structure(self) -> tuple:

@@ -61,7 +61,7 @@ def find_circuit_file(name: str | Path, relative_to: Path | None = None) -> Path
     path = Path(name)
     base = relative_to if relative_to is not None else Path.cwd()
     candidates = [path if path.is_absolute() else base / path]
-    if not path.is_absolute():
+    if not path.is_absolute() and path.name:  # "" and "." name no file (and have no stem)
         shipped = Path(str(resources.files("injnet.models")))
         for stem in (path, path.with_suffix(".yaml") if path.suffix != ".yaml" else path):
             candidates += [shipped / stem, shipped / "parts" / stem]
@@ -364,7 +364,7 @@ class _Flattener:
             links: dict[str, str] = {}
             for key, raw in comp.raw.items():
                 full = f"{comp.name}.{key}"
-                if full in entries and _reference(entries[full].raw):
+                if full in entries and _reference(entries[full].raw, full, entries[full].where):
                     values[key], link = resolver.value(full)
                     if link is not None:
                         links[key] = link
@@ -379,6 +379,11 @@ class _Flattener:
                 raise CircuitError(message, where) from None
             circuit.where[f"components.{comp.name}"] = comp.where
         for ports, where in self.connections:
+            for text in ports:  # every command needs them, not only those that compile
+                try:
+                    circuit.port(text)
+                except CircuitError as err:
+                    raise err.located(where) from None
             circuit.connect(*ports)
             circuit.where[f"connections.{len(circuit.connections) - 1}"] = where
         for prefix, spec, file, line in self.layouts:
@@ -476,7 +481,7 @@ class _Resolver:
         if key in self.active:
             cycle = " -> ".join([*self.active[self.active.index(key):], key])
             raise CircuitError(f"parameters follow each other in a cycle: {cycle}", entry.where)
-        ref = _reference(entry.raw)
+        ref = _reference(entry.raw, key, entry.where)
         if ref is None:
             if entry.decl is None:
                 raise CircuitError(f"parameter '{key}': its value is not a number", entry.where)
@@ -516,11 +521,17 @@ class _Resolver:
                            "enclosing circuit)", entry.where)
 
 
-def _reference(raw: object) -> Ref | None:
+def _reference(raw: object, key: str = "", where: str | None = None) -> Ref | None:
+    """The reference ``raw`` is ("@comp.param"), None for a value; a malformed one ("@",
+    "@ x") is an error at ``where``, naming the parameter ``key``."""
     if isinstance(raw, Ref):
         return raw
     if isinstance(raw, str) and raw.strip().startswith("@"):
-        return Ref.parse(raw)
+        try:
+            return Ref.parse(raw)
+        except CircuitError as err:
+            raise CircuitError(f"parameter '{key}': {err.message}" if key else err.message,
+                               where) from None
     return None
 
 

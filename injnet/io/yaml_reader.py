@@ -110,7 +110,9 @@ def load_yaml(text: str, source: str) -> Any:
             loader.dispose()
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
-        line = f":{mark.line + 1}" if mark else ""
+        # libyaml puts the end of a file that stops inside a collection one line further
+        last = text.count("\n") + 1
+        line = f":{min(mark.line + 1, last)}" if mark else ""
         what = " ".join(str(err.problem or err.context or "").split())
         raise CircuitError(f"YAML syntax error: {what}", f"{source}{line}") from None
     except yaml.reader.ReaderError as err:
