@@ -118,8 +118,12 @@ def main() -> None:
             if size < entry[3]:
                 entry[1:] = [case, reply, size]
             if log:
+                files = {name: text if isinstance(text, str) else
+                         text.decode("utf-8", "backslashreplace")
+                         for name, text in case.files.items() if name == "c.yaml"}
                 log.write(json.dumps({"class": kind, "signature": key[1], "argv": case.argv,
-                                      "steps": case.steps, "stderr": reply.stderr[-3000:]}) + "\n")
+                                      "steps": case.steps, "stderr": reply.stderr[-3000:],
+                                      "files": files}) + "\n")
                 log.flush()
         total = sum(counts.values())
         if total % 250 == 0:

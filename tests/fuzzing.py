@@ -100,6 +100,7 @@ TIMEOUT, CRASH, NOISY = "timeout", "crash", "exit 0 with stderr"
 CLASSES = (OK, LOCATED, UNLOCATED, MULTI_LINE, TRACEBACK, INTERNAL, TIMEOUT, CRASH, NOISY)
 GOOD = (OK, LOCATED)
 
+_LINE_BREAK = re.compile("\r\n|[\r\n\x85\u2028\u2029]")  # YAML's ends of lines
 _PLACE = re.compile(r"(?:^|[\s(])([^\s:()'\"]+\.ya?ml):(\d+)\b")
 
 
@@ -132,8 +133,8 @@ def located(case: Case, line: str) -> bool:
         text = case.files.get(name) or case.files.get(Path(name).name)
         if text is None:  # a shipped file, or one named by its absolute path
             return int(number) >= 1
-        lines = (text.decode("utf-8", "replace") if isinstance(text, bytes) else text).count("\n")
-        if 1 <= int(number) <= lines + 1:
+        body = text.decode("utf-8", "replace") if isinstance(text, bytes) else text
+        if 1 <= int(number) <= len(_LINE_BREAK.findall(body)) + 1:
             return True
     return any(option in line for option in {*case.options, *_options(case.argv)})
 

@@ -76,10 +76,21 @@ def test_bad_yaml_is_one_located_line(text, fragment, tmp_path, capsys):
     assert fragment in line and str(path) in line
 
 
-def test_a_file_cut_short_names_its_last_line(tmp_path, capsys):
+@pytest.mark.parametrize("text, line", [("{\n#", 2), ("a: 1\rcomponents: [\r", 3)])
+def test_a_file_cut_short_names_its_last_line(text, line, tmp_path, capsys):
     path = tmp_path / "c.yaml"
-    path.write_text("{\n#")  # libyaml places the end one line below the last
-    assert f"{path}:2: YAML syntax error" in one_error_line(capsys, main(["check", str(path)]))
+    path.write_bytes(text.encode())  # libyaml places the end one line below the last
+    line_text = one_error_line(capsys, main(["check", str(path)]))
+    assert f"{path}:{line}: YAML syntax error" in line_text
+
+
+def test_an_equation_named_by_its_component_is_located(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text("components:\n  v1: {type: voltage_source, V: 1}\n  g: {type: ground}\n"
+                    "  h: {type: ground}\n  m: {type: mass, m: 1 g}\n  f: {type: force_source, F: 1}\n"
+                    "connections: [[v1.p, g.pin], [v1.n, h.pin], [m.flange, f.flange]]\n")
+    line = one_error_line(capsys, main(["check", str(path)]))
+    assert f"{path}:2: component 'v1': the equation of v1 fixes only parameters" in line
 
 
 def test_an_unknown_port_is_refused_at_load_by_every_command(tmp_path, capsys):

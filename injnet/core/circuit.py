@@ -199,6 +199,9 @@ class Circuit:
         names = sorted(self.components, key=len, reverse=True)
         found = [(error.message.find(n), n) for n in names
                  if re.search(rf"(?<![\w.]){re.escape(n)}[.\]]", error.message)]
+        if not found:  # an equation named by its component: "the equation of volt1 fixes ..."
+            found = [(m.start(), n) for n in names for m in
+                     [re.search(rf"\b(?:of|by) {re.escape(n)}(?![\w.])", error.message)] if m]
         if not found:
             return error
         first = min((i, -len(n), n) for i, n in found if i >= 0)[2]

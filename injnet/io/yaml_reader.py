@@ -9,6 +9,7 @@ of nested anchors is refused before anything walks it).
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +19,8 @@ from ..core.errors import CircuitError
 
 MAX_BYTES = 20_000_000
 MAX_NODES = 2_000_000
+#: what YAML counts as the end of a line (its line numbers count these)
+_LINE_BREAK = re.compile("\r\n|[\r\n\x85\u2028\u2029]")
 
 
 class Map(dict):
@@ -111,7 +114,7 @@ def load_yaml(text: str, source: str) -> Any:
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         # libyaml puts the end of a file that stops inside a collection one line further
-        last = text.count("\n") + 1
+        last = len(_LINE_BREAK.findall(text)) + 1
         line = f":{min(mark.line + 1, last)}" if mark else ""
         what = " ".join(str(err.problem or err.context or "").split())
         raise CircuitError(f"YAML syntax error: {what}", f"{source}{line}") from None
