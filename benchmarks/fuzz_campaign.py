@@ -52,7 +52,7 @@ def shrink(worker: Worker, case: Case, kind: str, sign: str, budget: float) -> C
 
     for name in [n for n in case.files if n != "c.yaml"]:
         trial = Case({k: v for k, v in case.files.items() if k != name}, case.argv,
-                     case.located, case.options, case.steps)
+                     case.located, case.steps)
         if time.perf_counter() < deadline and same(trial):
             case = trial
     for name in list(case.files):
@@ -66,7 +66,7 @@ def shrink(worker: Worker, case: Case, kind: str, sign: str, budget: float) -> C
             while k < len(lines) and time.perf_counter() < deadline:
                 kept = lines[:k] + lines[k + chunk:]
                 trial = Case({**case.files, name: "\n".join(kept)}, case.argv, case.located,
-                             case.options, case.steps)
+                             case.steps)
                 if kept != lines and same(trial):
                     lines, case = kept, trial
                 else:

@@ -51,20 +51,15 @@ PARTS = MODELS / "parts"
 # ---------------------------------------------------------------------------------------
 # cases and outcomes
 # ---------------------------------------------------------------------------------------
-#: options whose value may be fuzzed; an error naming one of them is located at the argument
-OPTIONS = ("--set", "--param", "--metric", "--t-end", "--dt", "--rtol", "--max-step", "--jobs")
-
-
 @dataclass
 class Case:
     """Files (relative path -> text or bytes), the arguments of one command run among them,
-    whether an error must name a file and line (False: the input is not a file), the options
-    whose values were fuzzed and what was done to make the case (for its reproducer)."""
+    whether an error must name a file and line (False: the input is not a file) and what was
+    done to make the case (for its reproducer)."""
 
     files: dict[str, str | bytes]
     argv: list[str]
     located: bool = True
-    options: tuple[str, ...] = ()
     steps: list[str] = field(default_factory=list)
 
     def show(self) -> str:
@@ -125,8 +120,7 @@ def outcome(case: Case, reply: Reply) -> str:
 
 def located(case: Case, line: str) -> bool:
     """Whether an error line says where the fault is: the file and a line of it, or an
-    option of the command (the one whose value was fuzzed, or another given a value); any
-    line when the input is not a file."""
+    option of the command given a value; any line when the input is not a file."""
     if not case.located:
         return True
     for name, number in _PLACE.findall(line):
@@ -136,7 +130,7 @@ def located(case: Case, line: str) -> bool:
         body = text.decode("utf-8", "replace") if isinstance(text, bytes) else text
         if 1 <= int(number) <= len(_LINE_BREAK.findall(body)) + 1:
             return True
-    return any(option in line for option in {*case.options, *_options(case.argv)})
+    return any(option in line for option in _options(case.argv))
 
 
 def _options(argv: list[str]) -> list[str]:
@@ -635,8 +629,8 @@ def mutated_models(draw, names: list[str] | None = None, commands: tuple[str, ..
     allowed = commands or COMMANDS
     if name in HEAVY and names is None:
         allowed = tuple(c for c in allowed if c in heavy_commands)
-    argv, options = draw(_command(allowed, _keys_of(_bundle(name)[0])))
-    return Case(files, argv, located=True, options=options, steps=steps)
+    argv = draw(_command(allowed, _keys_of(_bundle(name)[0]), steps))
+    return Case(files, argv, located=True, steps=steps)
 
 
 def _keys_of(text: str) -> tuple[list[str], list[str]]:
@@ -675,9 +669,10 @@ _RTOLS = st.sampled_from(("0", "-1", "1", "1e-14", "nan", "inf", "1e-3", "x", "1
 
 
 @st.composite
-def _command(draw, allowed: tuple[str, ...], keys: tuple[list[str], list[str]]):
-    """The arguments of one command on ``c.yaml``, sometimes with a fuzzed option; returns
-    (argv, the fuzzed options)."""
+def _command(draw, allowed: tuple[str, ...], keys: tuple[list[str], list[str]],
+             steps: list[str]):
+    """The arguments of one command on ``c.yaml``, sometimes with a fuzzed option (said in
+    ``steps``)."""
     params, columns = keys
     command = draw(st.sampled_from(allowed))
     t_end = draw(st.sampled_from(("0.02 ms", "0.05 ms", "0.1 ms")))
@@ -696,7 +691,6 @@ def _command(draw, allowed: tuple[str, ...], keys: tuple[list[str], list[str]]):
         key = draw(st.sampled_from(params))
         argv = ["sweep", "c.yaml", "--param", f"{key}=x0.9,x1", "--metric", f"m=max({column})",
                 "--jobs", "1", "--quiet", "--out", "s.csv", "--t-end", t_end]
-    options: tuple[str, ...] = ()
     if command in ("simulate", "sweep") and draw(st.integers(0, 3)) == 0:
         option = draw(st.sampled_from(("--set", "--t-end", "--rtol", "--param", "--metric")
                                       if command == "sweep" else
@@ -713,8 +707,8 @@ def _command(draw, allowed: tuple[str, ...], keys: tuple[list[str], list[str]]):
             argv = _replace_option(argv, "--rtol", draw(_RTOLS))
         else:
             argv = _replace_option(argv, option, draw(_TIMES))
-        options = (option,)
-    return [a.replace("\x00", "") for a in argv], options
+        steps.append(f"fuzzed {option}")
+    return [a.replace("\x00", "") for a in argv]
 
 
 def _replace_option(argv: list[str], option: str, value: str) -> list[str]:
@@ -857,8 +851,8 @@ def generated_circuits(draw, commands: tuple[str, ...] | None = None, largest: i
     columns = [f"{c}.{v}" for c, s in components.items()
                for v, d in {**types[s["type"]].states, **types[s["type"]].variables}.items()
                if d.indices is None]
-    argv, options = draw(_command(commands or COMMANDS, (params or ["x.y"], columns or ["x.y"])))
-    return Case(files, argv, located=True, options=options, steps=steps)
+    argv = draw(_command(commands or COMMANDS, (params or ["x.y"], columns or ["x.y"]), steps))
+    return Case(files, argv, located=True, steps=steps)
 
 
 @st.composite

@@ -68,6 +68,8 @@ def one_error_line(capsys, code: int) -> str:
      "'@ x' is not a reference"),
     ("components:\n  t: {type: tank}\n  s: {type: subcircuit, file: ''}\nconnections: []\n",
      "subcircuit file '' not found"),
+    ("ports: {a: t.port}\ncomponents:\n  t: {type: 5 kN/m}\nconnections: []\n",
+     "component 't': unknown component type '5 kN/m'"),
 ])
 def test_bad_yaml_is_one_located_line(text, fragment, tmp_path, capsys):
     path = tmp_path / "bad.yaml"

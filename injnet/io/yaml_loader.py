@@ -311,7 +311,11 @@ class _Flattener:
                 if comp not in mine:
                     raise CircuitError(f"port '{name}' names unknown component '{comp}'"
                                        f"{suggest(comp, [*mine, *children])}", where)
-                ports = component_type(mine[comp].type_name).ports
+                try:
+                    ports = component_type(mine[comp].type_name).ports
+                except CircuitError as err:
+                    raise CircuitError(f"component '{comp}': {err.message}",
+                                       mine[comp].where) from None
                 if port not in ports:
                     raise CircuitError(f"port '{name}': component '{comp}' "
                                        f"({mine[comp].type_name}) has no port '{port}'"
