@@ -30,6 +30,7 @@ sys.path.insert(0, str(ROOT))
 from tests.fuzzing import (  # noqa: E402  (after the checkout is on the path)
     CLASSES,
     GOOD,
+    LIGHT_RUNS,
     TIMEOUT,
     Case,
     Worker,
@@ -37,6 +38,7 @@ from tests.fuzzing import (  # noqa: E402  (after the checkout is on the path)
     generated_circuits,
     mutated_models,
     outcome,
+    perturbed_models,
     signature,
 )
 
@@ -83,6 +85,10 @@ def main() -> None:
     parser.add_argument("--shrink", type=float, default=60.0,
                         help="seconds spent shrinking each reproducer (0: none)")
     parser.add_argument("--log", help="write every bad case (JSON lines) to this file")
+    parser.add_argument("--strategies", default="mutated,generated,described,perturbed",
+                        help="which cases, comma-separated: mutated (shipped models and "
+                             "parts), generated (from the catalogue), described (names given "
+                             "to describe), perturbed (valid values, the solver's cases)")
     args = parser.parse_args()
     chosen = args.seed if args.seed is not None else random.SystemRandom().randrange(2**32)
     print(f"fuzz campaign: {args.cases} cases, seed {chosen} (--seed {chosen} repeats it), "
@@ -94,9 +100,12 @@ def main() -> None:
     seconds: list[tuple[float, str]] = []
     log = open(args.log, "w") if args.log else None  # noqa: SIM115
     started = time.perf_counter()
-    cases = st.one_of(mutated_models(names=None, commands=None, heavy_commands=(
-        "describe", "draw", "check", "simulate", "sweep")),
-        generated_circuits(), described_names())
+    everything = ("describe", "draw", "check", "simulate", "sweep")
+    strategies = {"mutated": mutated_models(heavy_commands=everything),
+                  "generated": generated_circuits(), "described": described_names(),
+                  "perturbed": perturbed_models(names=(*LIGHT_RUNS, "solenoid_injector.yaml",
+                                                       "piezo_injector.yaml"))}
+    cases = st.one_of(*(strategies[name] for name in args.strategies.split(",")))
 
     @seed(chosen)
     @settings(max_examples=args.cases, database=None, deadline=None, phases=[Phase.generate],
@@ -105,8 +114,8 @@ def main() -> None:
     def record(case: Case) -> None:
         reply = worker.run(case)
         kind = outcome(case, reply)
-        origin = case.steps[0] if case.steps else "?"
-        source = "mutated" if origin.startswith("from") else origin.split(":")[0].split(" ")[0]
+        first = case.steps[0].split()[0].rstrip(":") if case.steps else "?"
+        source = "mutated" if first == "from" else first
         counts[kind] += 1
         by_source[f"{source} / {case.argv[0]}"][kind] += 1
         seconds.append((reply.seconds, " ".join(case.argv[:1]) + " " + case.steps[0][:60]))
@@ -138,7 +147,7 @@ def main() -> None:
         print("\noutcome counts:")
         for kind in CLASSES:
             print(f"  {kind:28s} {counts[kind]:6d}")
-        print("\nby source (mutated model, generated circuit, describe a name) and command:")
+        print("\nby source (mutated, generated, described, perturbed) and command:")
         for source, c in sorted(by_source.items()):
             print(f"  {source:22s} " + ", ".join(f"{k} {v}" for k, v in c.most_common()))
         seconds.sort(reverse=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import textwrap
 from pathlib import Path
 
@@ -37,7 +38,9 @@ def constant_fluid() -> str:
     return CONSTANT_FLUID
 
 
-def pytest_report_header(config) -> str:
-    from tests.fuzzing import SEED
-
-    return f"fuzz seed: {SEED} (INJNET_FUZZ_SEED={SEED} repeats tests/test_fuzz.py)"
+def pytest_terminal_summary(terminalreporter) -> None:
+    """The seed of the fuzz tests, when they ran (shown with -q too)."""
+    fuzzing = sys.modules.get("tests.fuzzing")
+    if fuzzing is not None:
+        terminalreporter.write_line(f"fuzz seed: {fuzzing.SEED} (INJNET_FUZZ_SEED="
+                                    f"{fuzzing.SEED} repeats tests/test_fuzz.py)")

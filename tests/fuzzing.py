@@ -23,6 +23,7 @@ one line, ``error: <file>:<line>: <cause>``, and exits non-zero").
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import math
 import os
@@ -568,12 +569,26 @@ def _text_mutation(draw, text: str, steps: list[str]) -> str | bytes:
     return "\n".join(lines)
 
 
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml: ten times faster
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed(text: str):
+    return yaml.load(text, Loader=_LOADER)
+
+
+def _parse(text: str):
+    """A parsed YAML text, to be changed (the shipped files are parsed once)."""
+    return copy.deepcopy(_parsed(text))
+
+
 def _dump(data) -> str:
     try:
-        return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, allow_unicode=True,
-                              width=100)
+        return yaml.dump(data, Dumper=_DUMPER, sort_keys=False, default_flow_style=None,
+                         allow_unicode=True, width=100)
     except (yaml.YAMLError, ValueError, TypeError, RecursionError):
-        return yaml.safe_dump(repr(data))
+        return yaml.dump(repr(data), Dumper=_DUMPER)
 
 
 def _bundle(name: str) -> tuple[str, dict[str, str | bytes]]:
@@ -614,8 +629,8 @@ def mutated_models(draw, names: list[str] | None = None, commands: tuple[str, ..
             continue
         if draw(st.integers(0, 3)) > 0:  # a change of the parsed file
             try:
-                data = yaml.safe_load(text)
-            except yaml.YAMLError:
+                data = _parse(text)
+            except (yaml.YAMLError, RecursionError):
                 data = None
             if isinstance(data, (dict, list)) and _depth(data) < 12:
                 before = len(steps)
@@ -638,7 +653,7 @@ def _keys_of(text: str) -> tuple[list[str], list[str]]:
     circuit's own components, for --set, --param and --metric."""
     from injnet.core.component import component_types
 
-    data = yaml.safe_load(text) if text else None
+    data = _parsed(text) if text else None
     components = data.get("components") if isinstance(data, dict) else None
     keys, columns = [], []
     types = component_types()
@@ -742,10 +757,11 @@ GROUND = {"hydraulic": ("tank", "port"), "mechanical": ("fixed", "flange"),
 
 
 @st.composite
-def _number(draw, decl):
-    """A value of a declared parameter: inside its range and of a magnitude of its unit
-    (one in ten anywhere, to be refused), as a number or a quantity string."""
-    if draw(st.integers(0, 9)) == 0:
+def _number(draw, decl, spread: float = 0.0, wild: bool = True):
+    """A value of a declared parameter: inside its range and of a magnitude of its unit,
+    ``spread`` decades wider on either side (``wild``: one in ten anything at all, to be
+    refused), as a number or a quantity string."""
+    if wild and draw(st.integers(0, 9)) == 0:
         return draw(_scalars)
     if decl.choices:
         return draw(st.sampled_from(decl.choices))
@@ -756,14 +772,15 @@ def _number(draw, decl):
         low = decl.min if decl.min is not None else -high
         return round(draw(st.floats(low, high)), 4)
     low, high, unit, factor = MAGNITUDES.get(decl.unit, (1e-3, 1.0, "", 1.0))
-    value = 10 ** draw(st.floats(math.log10(low), math.log10(high)))
+    value = 10 ** draw(st.floats(math.log10(low) - spread, math.log10(high) + spread))
     if decl.min is None and draw(st.integers(0, 3)) == 0:
         value = -value
     if decl.max is not None:
         value = min(value, decl.max)
     value = float(f"{value:.4g}")
-    if unit and draw(st.integers(0, 2)) == 0:
-        return f"{value / factor:.4g} {unit}"
+    written = float(f"{value / factor:.4g}")
+    if unit and draw(st.integers(0, 2)) == 0 and (decl.max is None or written * factor <= decl.max):
+        return f"{written:g} {unit}"
     return value
 
 
@@ -866,3 +883,36 @@ def described_names(draw):
                                  "orifce", "subcircuit", "parts", "-", "--x"]) | st.text(max_size=10))
     return Case({}, ["describe", name.replace("\x00", "")], located=False,
                 steps=[f"describe {name!r}"])
+
+
+#: the shipped models that run in about a second, without subcircuits
+LIGHT_RUNS = ("check_valve.yaml", "control_volume.yaml", "piezo_poppet.yaml",
+              "solenoid_actuator.yaml", "water_hammer.yaml")
+
+
+@st.composite
+def perturbed_models(draw, names: tuple[str, ...] = LIGHT_RUNS):
+    """A case: a shipped model with one to three parameters of its components given other
+    values inside their declared ranges (up to six decades beyond the usual magnitudes), run
+    briefly: valid input, so it must run, or fail with a located error (a solver failure
+    names the component and its line)."""
+    from injnet.core.component import component_types
+
+    name = draw(st.sampled_from(names))
+    text, files = _bundle(name)
+    data = _parse(text)
+    types = component_types()
+    choices = [(comp, pname, decl) for comp, spec in data["components"].items()
+               if spec.get("type") in types
+               for pname, decl in types[spec["type"]].parameters.items()
+               if not decl.curve and not decl.structural and (pname in spec or not decl.optional)]
+    steps = [f"perturbed {name}"]
+    for _ in range(draw(st.integers(1, 3))):
+        comp, pname, decl = draw(st.sampled_from(choices))
+        value = draw(_number(decl, spread=6.0, wild=False))
+        data["components"][comp][pname] = value
+        steps.append(f"{comp}.{pname} = {value!r}")
+    files["c.yaml"] = _dump(data)
+    t_end = draw(st.sampled_from(("0.05 ms", "0.2 ms", "0.5 ms")))
+    argv = ["simulate", "c.yaml", "--t-end", t_end, "--rtol", draw(st.sampled_from(("1e-4", "1e-6")))]
+    return Case(files, argv, located=True, steps=steps)

@@ -1,11 +1,12 @@
-"""Fuzzing the command line (issue 10): for any mutated shipped model, generated circuit or
-described name, ``injnet`` exits 0, or exits non-zero with exactly one line on stderr starting
-with ``error:`` that names the file and line (or the option whose value was bad), no
-traceback, within a time limit.
+"""Fuzzing the command line (issue 10): for any mutated shipped model, generated circuit,
+described name or shipped model run with other valid values, ``injnet`` exits 0, or exits
+non-zero with exactly one line on stderr starting with ``error:`` that names the file and line
+(or the option whose value was bad), no traceback, within a time limit.
 
 The cases and the worker process that runs them are in ``tests/fuzzing.py``; the seed is
-printed in pytest's header (``INJNET_FUZZ_SEED=N`` repeats a run, ``INJNET_FUZZ_EXAMPLES=N``
-scales it). ``benchmarks/fuzz_campaign.py`` runs the same cases by the ten thousand.
+printed at the end of pytest's report (``INJNET_FUZZ_SEED=N`` repeats a run,
+``INJNET_FUZZ_EXAMPLES=N`` scales it). ``benchmarks/fuzz_campaign.py`` runs the same cases by
+the ten thousand.
 """
 
 from __future__ import annotations
@@ -23,9 +24,10 @@ from tests.fuzzing import (
     generated_circuits,
     mutated_models,
     outcome,
+    perturbed_models,
 )
 
-EXAMPLES = int(os.environ.get("INJNET_FUZZ_EXAMPLES", "100"))
+EXAMPLES = int(os.environ.get("INJNET_FUZZ_EXAMPLES", "150"))
 #: seconds a case may take: a valid case here takes at most a few (a check of an injector)
 LIMIT = 60.0
 
@@ -67,4 +69,11 @@ def test_generated_circuits(worker, case):
 @settings(_FUZZ, max_examples=EXAMPLES // 5)
 @given(case=described_names())
 def test_described_names(worker, case):
+    _clean(worker, case)
+
+
+@seed(SEED)
+@settings(_FUZZ, max_examples=EXAMPLES // 4)
+@given(case=perturbed_models())
+def test_perturbed_models(worker, case):
     _clean(worker, case)
