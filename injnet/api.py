@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from .core.circuit import Circuit
-from .core.declarations import Parameter
+from .core.declarations import Parameter, Ref
 from .core.errors import CircuitError, InjnetError
 from .io.yaml_loader import load_circuit
 from .solver.compiled import CompiledCircuit
@@ -41,7 +41,8 @@ def parameter_declaration(circuit: Circuit, key: str, flag: str = "--set") -> Pa
 
 def split_overrides(circuit: Circuit, overrides: Mapping[str, object],
                     flag: str = "--set") -> dict[str, object]:
-    """Validate {"comp.param": value} against the declarations; return SI values by key."""
+    """Validate {"comp.param": value} against the declarations; return SI values by key
+    (a value, not a reference: what a parameter follows is the file's to say)."""
     converted: dict[str, object] = {}
     for key, raw in overrides.items():
         declaration = circuit.declaration(key, flag)
@@ -49,6 +50,9 @@ def split_overrides(circuit: Circuit, overrides: Mapping[str, object],
             converted[key] = declaration.convert(raw)
         except InjnetError as err:
             raise CircuitError(f"{flag} {key}: {err.message}") from None
+        if isinstance(converted[key], Ref):
+            raise CircuitError(f"{flag} {key}={raw}: a reference cannot be set by an override; "
+                               "give a value")
     return converted
 
 

@@ -145,7 +145,7 @@ def test_an_unreadable_file(tmp_path, capsys, monkeypatch):
     (["--t-end", "1e6s", "--dt", "1us"], "too fine"),
     (["--set", "rail.p=1e300"], "beyond any physical use"),
     (["--set", "cv.volume=1e-30"], "too small to compute with"),
-    (["--set", "rail.p=@z.d"], "a reference cannot be set by an override"),
+    (["--set", "rail.p=@z.d"], "--set rail.p=@z.d: a reference cannot be set by an override"),
 ])
 def test_run_settings_out_of_range_are_refused_before_the_run(args, fragment, tmp_path, capsys):
     path = tmp_path / "c.yaml"
@@ -226,6 +226,22 @@ def test_a_study_whose_runs_all_fail_exits_non_zero(tmp_path, capsys):
     assert "2 of 2 runs failed" in line and (f"the first: {path}:3: component 'z' (orifice): "
                                              "give exactly one of") in line
     assert line.endswith("(with z.area overridden)")
+
+
+def test_an_injection_that_never_ends_is_located_at_the_needle(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text("components:\n  rail: {type: pressure_source, p: 10 MPa}\n"
+                    "  holes: {type: orifice, d: 0.2 mm, cd: 0.7}\n  cyl: {type: tank}\n"
+                    "  needle: {type: mass, m: 1 g}\n  hold: {type: fixed}\n"
+                    "connections: [[rail.port, holes.a], [holes.b, cyl.port], "
+                    "[needle.flange, hold.flange]]\n"
+                    "report: {injector: {nozzle: holes, needle: needle}}\n"
+                    "simulation: {t_end: 0.1 ms}\n")
+    code = main(["sweep", str(path), "--param", "rail.p=10MPa", "--jobs", "1", "--quiet",
+                 "--out", str(tmp_path / "s.csv")])
+    line = one_error_line(capsys, code)
+    assert f"the first: {path}:5: the injection had not ended" in line
+    assert "does the needle 'needle' close?" in line
 
 
 def test_a_nozzle_study_of_no_area_is_refused_before_its_runs(capsys):

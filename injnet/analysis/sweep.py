@@ -233,9 +233,13 @@ def _run_to_the_end(study: Study, point: Mapping[str, object]
     summary = summarize(circuit, results)
     if not summary.truncated:
         return results, summary, ""
-    return results, summary, (f"the injection had not ended at t_end = {results.time[-1] * 1e3:.4g} ms "
-                              f"(t_end extended {MAX_EXTENSIONS} times from {first * 1e3:.4g} ms): "
-                              "does the needle close? the figures are cut off")
+    needle = next(iter(circuit.injectors().values()))["needle"]
+    place = circuit.where.get(f"components.{needle}")
+    return results, summary, ((f"{place}: " if place else "")
+                              + f"the injection had not ended at t_end = "
+                              f"{results.time[-1] * 1e3:.4g} ms (t_end extended {MAX_EXTENSIONS} "
+                              f"times from {first * 1e3:.4g} ms): does the needle '{needle}' "
+                              "close? the figures are cut off")
 
 
 def measure(study: Study, point: Mapping[str, object]) -> dict[str, object]:
