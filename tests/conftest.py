@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import textwrap
 from pathlib import Path
 
@@ -35,3 +36,11 @@ def evaluate(expr) -> float:
 @pytest.fixture
 def constant_fluid() -> str:
     return CONSTANT_FLUID
+
+
+def pytest_terminal_summary(terminalreporter) -> None:
+    """The seed of the fuzz tests, when they ran (shown with -q too)."""
+    fuzzing = sys.modules.get("tests.fuzzing")
+    if fuzzing is not None:
+        terminalreporter.write_line(f"fuzz seed: {fuzzing.SEED} (INJNET_FUZZ_SEED="
+                                    f"{fuzzing.SEED} repeats tests/test_fuzz.py)")

@@ -62,12 +62,50 @@ def one_error_line(capsys, code: int) -> str:
      "q: &q [*p, *p]\nr: &r [*q, *q]\ns: &s [*r, *r]\nt: &t [*s, *s]\nu: &u [*t, *t]\n"
      "components: {x: {type: tank, p: *u}}\nconnections: []\n", "aliases"),
     ("report: {injector: {nozzle: cv, needle: cv}}\n" + GOOD, "(chamber) has no result"),
+    ("components:\n  t: {type: tank, p: '@'}\nconnections: []\n", "parameter 't.p': '@' is not a "
+     "reference"),
+    ("parameters: {q: '@t.p'}\ncomponents:\n  t: {type: tank, p: '@ x'}\nconnections: []\n",
+     "'@ x' is not a reference"),
+    ("components:\n  t: {type: tank}\n  s: {type: subcircuit, file: ''}\nconnections: []\n",
+     "subcircuit file '' not found"),
+    ("ports: {a: t.port}\ncomponents:\n  t: {type: 5 kN/m}\nconnections: []\n",
+     "component 't': unknown component type '5 kN/m'"),
 ])
 def test_bad_yaml_is_one_located_line(text, fragment, tmp_path, capsys):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
     line = one_error_line(capsys, main(["check", str(path)]))
     assert fragment in line and str(path) in line
+
+
+@pytest.mark.parametrize("text, line", [("{\n#", 2), ("a: 1\rcomponents: [\r", 3)])
+def test_a_file_cut_short_names_its_last_line(text, line, tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_bytes(text.encode())  # libyaml places the end one line below the last
+    line_text = one_error_line(capsys, main(["check", str(path)]))
+    assert f"{path}:{line}: YAML syntax error" in line_text
+
+
+def test_an_equation_named_by_its_component_is_located(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text("components:\n  v1: {type: voltage_source, V: 1}\n  g: {type: ground}\n"
+                    "  h: {type: ground}\n  m: {type: mass, m: 1 g}\n  f: {type: force_source, F: 1}\n"
+                    "connections: [[v1.p, g.pin], [v1.n, h.pin], [m.flange, f.flange]]\n")
+    line = one_error_line(capsys, main(["check", str(path)]))
+    assert f"{path}:2: component 'v1': the equation of v1 fixes only parameters" in line
+
+
+def test_an_unknown_port_is_refused_at_load_by_every_command(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text(GOOD.replace("[rail.port, z.a]", "[rail.port, z.m]"))
+    for argv in (["check", str(path)], ["draw", str(path), "-o", str(tmp_path / "c.svg")]):
+        line = one_error_line(capsys, main(argv))
+        assert f"{path}:7: component 'z' (orifice) has no port 'm'; ports: a, b" in line
+
+
+@pytest.mark.parametrize("name", ["", "."])
+def test_describe_of_no_name(name, capsys):
+    assert "unknown component type" in one_error_line(capsys, main(["describe", name]))
 
 
 @pytest.mark.parametrize("make, fragment", [
@@ -99,13 +137,15 @@ def test_an_unreadable_file(tmp_path, capsys, monkeypatch):
 
 # --- run settings and their limits ------------------------------------------------------
 @pytest.mark.parametrize("args, fragment", [
-    (["--rtol", "0"], "rtol 0 is out of range"), (["--rtol", "nan"], "not a finite number"),
+    (["--rtol", "0"], "--rtol: rtol 0 is out of range"), (["--rtol", "nan"], "not a finite number"),
+    (["--t-end", "0"], "--t-end 0: must be > 0 s"), (["--max-step=-1us"], "--max-step -1us"),
+    (["--set", "rail.q=1"], "--set rail.q: component 'rail' (pressure_source) has no parameter"),
     (["--rtol", "1e-14"], "out of range"), (["--rtol", "1"], "out of range"),
     (["--dt", "0s"], "must be > 0"), (["--t-end", "1e999s"], "not a finite number"),
     (["--t-end", "1e6s", "--dt", "1us"], "too fine"),
     (["--set", "rail.p=1e300"], "beyond any physical use"),
     (["--set", "cv.volume=1e-30"], "too small to compute with"),
-    (["--set", "rail.p=@z.d"], "a reference cannot be set by an override"),
+    (["--set", "rail.p=@z.d"], "--set rail.p=@z.d: a reference cannot be set by an override"),
 ])
 def test_run_settings_out_of_range_are_refused_before_the_run(args, fragment, tmp_path, capsys):
     path = tmp_path / "c.yaml"
@@ -178,10 +218,35 @@ def test_files_are_written_whole_or_not_at_all(tmp_path):
 
 
 def test_a_study_whose_runs_all_fail_exits_non_zero(tmp_path, capsys):
-    out = tmp_path / "n.csv"
-    code = main(["nozzle-study", "solenoid_injector", "--holes", "3", "--total-area", "-1 mm^2",
-                 "--out", str(out), "--quiet"])
-    assert code != 0 and "error:" in capsys.readouterr().err
+    path, out = tmp_path / "c.yaml", tmp_path / "s.csv"
+    path.write_text(GOOD)  # the orifice has a diameter: an area as well is refused
+    code = main(["sweep", str(path), "--param", "z.area=1,2mm^2", "--metric", "m=max(cv.p)",
+                 "--out", str(out), "--quiet", "--jobs", "1"])
+    line = one_error_line(capsys, code)  # with the first run's cause, located
+    assert "2 of 2 runs failed" in line and (f"the first: {path}:3: component 'z' (orifice): "
+                                             "give exactly one of") in line
+    assert line.endswith("(with z.area overridden)")
+
+
+def test_an_injection_that_never_ends_is_located_at_the_needle(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    path.write_text("components:\n  rail: {type: pressure_source, p: 10 MPa}\n"
+                    "  holes: {type: orifice, d: 0.2 mm, cd: 0.7}\n  cyl: {type: tank}\n"
+                    "  needle: {type: mass, m: 1 g}\n  hold: {type: fixed}\n"
+                    "connections: [[rail.port, holes.a], [holes.b, cyl.port], "
+                    "[needle.flange, hold.flange]]\n"
+                    "report: {injector: {nozzle: holes, needle: needle}}\n"
+                    "simulation: {t_end: 0.1 ms}\n")
+    code = main(["sweep", str(path), "--param", "rail.p=10MPa", "--jobs", "1", "--quiet",
+                 "--out", str(tmp_path / "s.csv")])
+    line = one_error_line(capsys, code)
+    assert f"the first: {path}:5: the injection had not ended" in line
+    assert "does the needle 'needle' close?" in line
+
+
+def test_a_nozzle_study_of_no_area_is_refused_before_its_runs(capsys):
+    code = main(["nozzle-study", "solenoid_injector", "--holes", "3", "--total-area", "-1 mm^2"])
+    assert "--total-area -1 mm^2: the total hole area must be > 0" in one_error_line(capsys, code)
 
 
 # --- signals: Ctrl-C and SIGTERM end a sweep with its workers, rows kept -------------------

@@ -267,7 +267,7 @@ def _block_flow(circuit: Circuit, block: str, owner: dict[str, str],
             inner.add_edge(where[(name, "a")], where[(name, "b")])
     node = {p: where[tuple(t.rsplit(".", 1))] for p, t in ports.items()}
     sense = {}
-    for p, target in ports.items():
+    for p in ports:
         others = [node[o] for o in ports if o != p and node[o] != node[p]]
         here = node[p] in inner
         if here and any(o in inner and nx.has_path(inner, o, node[p]) for o in others):
