@@ -100,6 +100,9 @@ _LINE_BREAK = re.compile("\r\n|[\r\n\x85\u2028\u2029]")  # YAML's ends of lines
 _PLACE = re.compile(r"(?:^|[\s(])([^\s:()'\"]+\.ya?ml):(\d+)\b")
 
 
+_PROGRESS = re.compile(r"compiling \S+ to C \(once; kept in .*\) \.\.\.$|compiled \S+ in [0-9.]+ s$")
+
+
 def outcome(case: Case, reply: Reply) -> str:
     """The class of a case's outcome (one of ``CLASSES``)."""
     if reply.timeout:
@@ -109,7 +112,8 @@ def outcome(case: Case, reply: Reply) -> str:
     err = reply.stderr
     if "Traceback (most recent call last)" in err:
         return TRACEBACK
-    lines = err.strip().splitlines()
+    # the progress lines of a model's first C compile are information, not noise
+    lines = [line for line in err.strip().splitlines() if not _PROGRESS.match(line)]
     if reply.code == 0:
         return NOISY if lines else OK
     if len(lines) != 1 or not lines[0].startswith("error: "):

@@ -7,13 +7,15 @@ import injnet
 from tests.conftest import MODELS
 
 SHIPPED = sorted(MODELS.glob("*.yaml"))
+#: the common-rail system's cycle runs in tests/test_common_rail.py (its finiteness too)
+SINGLE = [path for path in SHIPPED if path.stem != "common_rail_4cyl"]
 
 
 def test_models_are_shipped():
     assert len(SHIPPED) >= 2
 
 
-@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", SINGLE, ids=lambda p: p.stem)
 def test_shipped_model_runs(path):
     res = injnet.simulate(path)
     assert res.time[-1] > 0
