@@ -10,7 +10,7 @@
    trustworthy derivative: the contacts and stops of the stiff models).
 
 2. The injector fit of the issue: the solenoid injector (energising 0.6 ms, 2 ms of it) makes
-   an injection-rate and a needle-lift trace with its own parameters (inj.z.cd 0.69,
+   an injection-rate and a needle-lift trace with its own parameters (feed hole Z inj.d_z 249 um,
    inj.cv_z.volume 40 mm^3, inj.piston.spring_preload 50 N); 1 % Gaussian noise on each; the
    fit starts 4 %, 7.5 % and 8 % off and must land within its own 95 % intervals (the exit
    status is 1 if it does not). About five minutes: not a test.
@@ -45,7 +45,7 @@ SMALL = [
 ]
 CASES = [(*case[:5], rtol, case[5]) for case in SMALL for rtol in (1e-6, 1e-8)] + [
     ("solenoid_injector", INJECTOR, 2e-3,
-     ["inj.z.cd", "inj.cv_z.volume", "inj.piston.spring_preload"],
+     ["inj.d_z", "inj.cv_z.volume", "inj.piston.spring_preload"],
      ["inj.nozzle.holes.q", "inj.piston.needle.x"], 1e-8, "static"),
 ]
 TIGHT = 1e-10
@@ -105,8 +105,8 @@ def jacobians() -> None:
 
 
 def injector_fit() -> bool:
-    truth = {"inj.z.cd": 0.69, "inj.cv_z.volume": 40e-9, "inj.piston.spring_preload": 50.0}
-    start = {"inj.z.cd": 0.72, "inj.cv_z.volume": "37 mm^3", "inj.piston.spring_preload": "54 N"}
+    truth = {"inj.d_z": 249e-6, "inj.cv_z.volume": 40e-9, "inj.piston.spring_preload": 50.0}
+    start = {"inj.d_z": "259 um", "inj.cv_z.volume": "37 mm^3", "inj.piston.spring_preload": "54 N"}
     rtol = 1e-8
     path = MODELS / "solenoid_injector.yaml"
     clean = injnet.simulate(path, t_end="2 ms", dt="5 us", rtol=rtol, overrides=INJECTOR)

@@ -19,7 +19,9 @@
 #     124 N spring (opens at 140 MPa; 20 kN/m, so 1 MPa more per 45 um of lift), to the tank
 #   lines to the injectors: 1.2 mm rail throttles, 300 mm x 2.4 mm bore, 1.8 mm steel wall,
 #     15 cells (as on the single-injector bench)
-#   drive: pilot 0.25 ms, dwell 0.5 ms, main 0.7 ms (17 A peak for 0.25 ms, 11 A hold)
+#   drive: pilot 0.3 ms, dwell 0.45 ms, main 0.7 ms (17 A peak for 0.25 ms, 11 A hold); the
+#     reference injector's shortest pilot at 140 MPa lies between 0.25 ms (nothing injected)
+#     and 0.3 ms (3.4 mm3 on the bench of models/solenoid_injector.yaml)
 #   cylinders: 4 MPa back pressure (as on a rate meter); return to a 1 bar tank
 circuit: common_rail_4cyl
 description: four-cylinder common-rail system, cam-driven pump, rail with PCV, four solenoid injectors firing 1-3-4-2
@@ -28,8 +30,8 @@ parameters:
   engine_speed: {default: 2000 rpm, description: engine speed, min: 0}
   p_rail: {default: 140 MPa, description: initial rail pressure}
   ET: {default: 0.7 ms, description: energising time of the main injections, min: 0}
-  ET_pilot: {default: 0.25 ms, description: energising time of the pilots, min: 0}
-  dwell: {default: 0.5 ms, description: dwell between pilot and main commands, min: 0}
+  ET_pilot: {default: 0.3 ms, description: energising time of the pilots, min: 0}
+  dwell: {default: 0.45 ms, description: dwell between pilot and main commands, min: 0}
 components:
   # --- low-pressure supply and high-pressure pump ----------------------------------------
   feed:      {type: pressure_source, p: 0.5 MPa}

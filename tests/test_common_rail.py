@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import multiprocessing
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -36,30 +37,47 @@ RUNS = {
 }
 
 
-def _run(overrides: dict, t_end: str | None) -> dict:
-    """One run in a worker process: only what the tests read comes back."""
+def _run(overrides: dict, t_end: str | None, sheet: str | None = None) -> dict:
+    """One run in a worker process: only what the tests read comes back (and the system
+    sheet, drawn to ``sheet``)."""
     import injnet
-    from injnet.analysis.system import summarize_system
+    from injnet.analysis.system import summarize_system, system_sheet
 
     circuit = injnet.load_circuit(MODEL)
     circuit = circuit.with_overrides(overrides) if overrides else circuit
     results = injnet.simulate(circuit, t_end=t_end)
     summary = summarize_system(circuit, results)
+    if sheet:
+        system_sheet(circuit, results, sheet)
     return {"finite": [k for k, v in results.columns.items() if not np.all(np.isfinite(v))],
             "time": results.time, "rail": results["sensor.p"],
             "volume": {k: s.volume for k, s in summary.injectors.items()},
             "start": {k: s.start for k, s in summary.injectors.items()},
+            "injections": {k: [i.name for i in s.injections] for k, s in summary.injectors.items()},
             "balance": summary.balance_error, "injected": sum(
                 s.mass for s in summary.injectors.values()), "ripple": summary.ripple}
 
 
 @pytest.fixture(scope="module")
-def runs() -> dict[str, dict]:
+def sheet(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("system") / "system.png"
+
+
+@pytest.fixture(scope="module")
+def runs(sheet) -> dict[str, dict]:
     context = multiprocessing.get_context("spawn")  # CasADi and IDAS start clean in each
     with concurrent.futures.ProcessPoolExecutor(2, mp_context=context) as pool:
         # the long one first: the three others run beside it
-        futures = {name: pool.submit(_run, *RUNS[name]) for name in RUNS}
+        futures = {name: pool.submit(_run, *RUNS[name], str(sheet) if name == "shipped" else None)
+                   for name in RUNS}
         return {name: future.result() for name, future in futures.items()}
+
+
+def test_the_system_sheet_is_drawn(runs, sheet):
+    import matplotlib.image
+
+    image = matplotlib.image.imread(sheet)
+    assert image.shape[0] > 600 and image.std() > 0.05  # three panels, something drawn
 
 
 def _ripple(run: dict, until: float) -> float:
@@ -74,8 +92,9 @@ def test_one_cycle_fires_four_injectors_in_the_order_1_3_4_2(runs):
     assert sorted(INJECTORS, key=starts.get) == ["inj1", "inj3", "inj4", "inj2"]
     # 180 deg apart at 2000 rpm: 15 ms between commands, so between starts too
     assert np.diff(sorted(starts.values())) == pytest.approx([15e-3] * 3, abs=0.2e-3)
-    for name in INJECTORS:  # a pilot and a main of 0.25 and 0.7 ms at about 140 MPa
+    for name in INJECTORS:  # a pilot and a main of 0.3 and 0.7 ms at about 140 MPa
         assert 20e-9 < shipped["volume"][name] < 80e-9
+        assert len(shipped["injections"][name]) == 2, shipped["injections"][name]
 
 
 def test_the_mass_balance_of_the_system_closes(runs):
@@ -98,22 +117,23 @@ def test_injectors_that_cannot_disturb_one_another_inject_the_same(runs):
     assert (max(real.values()) - min(real.values())) / np.mean(list(real.values())) > spread
 
 
-def test_an_injector_that_fires_changes_the_next_one(runs):
-    # injector 3 fires after injector 1, 15 ms later. Silent, 1 leaves the rail its
-    # injection, most of which the pressure control valve (open above 140 MPa) lets out again
-    # before 3 starts; what 3 sees differs by a few tenths of a MPa and by the waves the lines
-    # still carry: a small change, but well above the 0.08 % by which four undisturbed
-    # injectors differ (the test above). Measured: -0.18 % with the rail 0.4 MPa higher at 3's
-    # start, so the waves at 3's opening, not the rail's level, decide its sign.
+def test_an_injector_that_fires_changes_what_the_next_one_sees(runs):
+    # injector 3 fires 15 ms after injector 1. Silent, 1 leaves the rail its injection and its
+    # control flow: the rail is higher when 3 starts, by at most K V / V_rail (K below 2 GPa at
+    # 140 MPa, V 1.5 times 1's injection, V_rail 26.5 cm3 with the lines), and less, because
+    # the pressure control valve (open above 140 MPa) lets part of it out. What 3 injects then
+    # changes by no more than the pressure does (Q grows as sqrt(dp) at the holes).
     fired, silent = runs["shipped"], runs["inj1_off"]
     assert silent["volume"]["inj1"] < 1e-10
-    change = silent["volume"]["inj3"] / fired["volume"]["inj3"] - 1
     start = fired["start"]["inj3"]
-    rails = [np.interp(start, r["time"], r["rail"]) * 1e-6 for r in (fired, silent)]
+    rails = [np.interp(start, r["time"], r["rail"]) for r in (fired, silent)]
+    rise = rails[1] - rails[0]
+    change = silent["volume"]["inj3"] / fired["volume"]["inj3"] - 1
     print(f"inj3: {fired['volume']['inj3'] * 1e9:.2f} mm3 after inj1, "
-          f"{silent['volume']['inj3'] * 1e9:.2f} mm3 with inj1 silent ({change:+.2%}); rail at "
-          f"its start {rails[0]:.2f} and {rails[1]:.2f} MPa")
-    assert 1e-3 < abs(change) < 0.05
+          f"{silent['volume']['inj3'] * 1e9:.2f} mm3 with inj1 silent ({change:+.3%}); the rail "
+          f"at its start {rails[0] * 1e-6:.2f} and {rails[1] * 1e-6:.2f} MPa")
+    assert 0.1e6 < rise < 2e9 * 1.5 * fired["volume"]["inj1"] / 26.5e-6
+    assert abs(change) < rise / rails[0]
 
 
 def test_half_the_rail_volume_gives_a_larger_ripple(runs):

@@ -4,7 +4,8 @@ A circuit declares ``report: system: {rail: sensor, pump: outlet_valve, supply: 
 return: tank}``; its injectors are subcircuits with their own injector reports. The summary
 gives one row per injector (``injnet.analysis.injection``), the rail pressure and its ripple,
 the pump's delivery, and the mass balance of the whole circuit:
-supplied = injected + returned + change of what the circuit holds.
+supplied = injected + returned + change of what the circuit holds; ``system_sheet`` draws the
+rail pressure, the injection rates and the pump's delivery.
 """
 
 from __future__ import annotations
@@ -82,3 +83,44 @@ def summarize_system(circuit: Circuit, results: Results) -> SystemSummary:
     return SystemSummary(injectors, float(np.mean(rail)), float(np.min(rail)),
                          float(np.max(rail)), delivered("pump"), balance,
                          reference_density(circuit))
+
+
+def system_sheet(circuit: Circuit, results: Results, path: str) -> None:
+    """The system sheet: the rail pressure, every injector's injection rate and the pump's
+    delivery (volume flow at the reference density) on one time axis."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..io.destination import save_figure
+
+    roles = circuit.report.get("system") or {}
+    rho = reference_density(circuit)
+    ms = results.time * 1e3
+    panels: list[tuple[str, dict[str, np.ndarray]]] = []
+    rail = _names(roles, "rail")
+    if rail:
+        panels.append(("rail pressure [MPa]", {rail[0]: results[f"{rail[0]}.p"] * 1e-6}))
+    rates = {name: results[f"{r['nozzle']}.mdot"] / rho * 1e6
+             for name, r in circuit.injectors().items()}
+    if rates:
+        panels.append(("injection rate [mm^3/ms]", rates))
+    pumps = {n: results[f"{n}.mdot"] / rho * 1e6 for n in _names(roles, "pump")}
+    if pumps:
+        panels.append(("pump delivery [mm^3/ms]", pumps))
+    if not panels:
+        raise CircuitError("the system report names no rail, pump or injectors to draw")
+    fig, axes = plt.subplots(len(panels), 1, sharex=True, figsize=(9, 2.2 * len(panels) + 0.8))
+    for ax, (label, curves) in zip(np.atleast_1d(axes), panels):
+        for name, values in curves.items():
+            ax.plot(ms, values, label=name, linewidth=1)
+        if len(curves) > 1:
+            ax.legend(fontsize=7, ncol=len(curves), loc="upper right")
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(True, alpha=0.3)
+    np.atleast_1d(axes)[-1].set_xlabel("time [ms]")
+    fig.suptitle(circuit.name)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)

@@ -121,7 +121,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         results.save(args.out)
         print(f"wrote {args.out}")
     if args.plot:
-        if injector and not args.columns and "plot" not in circuit.report:  # the sheet
+        if "system" in circuit.report and not args.columns and "plot" not in circuit.report:
+            from ..analysis.system import system_sheet
+
+            system_sheet(circuit, results, args.plot)
+        elif injector and not args.columns and "plot" not in circuit.report:  # the sheet
             from ..analysis.injection import injector_sheet
 
             injector_sheet(circuit, results, args.plot)
