@@ -23,7 +23,6 @@ import numpy as np
 
 from ..core.circuit import Circuit
 from ..core.errors import CircuitError
-from ..io.destination import save_figure
 from ..solver.results import Results
 
 SOI_THRESHOLD = 0.01  # start/end of injection: the rate crosses 1 % of its peak
@@ -289,10 +288,7 @@ def summarize(circuit: Circuit, results: Results, path: str | None = None) -> In
 def injector_sheet(circuit: Circuit, results: Results, path: str) -> None:
     """The standard injector sheet: drive, control-valve lift, control-volume pressure,
     needle lift and injection rate on one time axis."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from ..io.plotting import stacked_panels
 
     roles = injector_roles(circuit)
     rho = reference_density(circuit)
@@ -300,24 +296,17 @@ def injector_sheet(circuit: Circuit, results: Results, path: str) -> None:
     driver = roles.get("driver")
     if driver:  # a current-regulated driver shows its current, a voltage command its voltage
         if circuit.components[driver].type_name == "peak_and_hold":
-            panels.append(("drive current [A]", -results[f"{driver}.i"]))
+            panels.append(("drive current [A]", {driver: -results[f"{driver}.i"]}))
         else:
-            panels.append(("drive voltage [V]", results[f"{driver}.u"]))
+            panels.append(("drive voltage [V]", {driver: results[f"{driver}.u"]}))
     if roles.get("control_valve"):
         x = results[f"{roles['control_valve']}.x"]
-        panels.append(("control-valve lift [um]", (x - x[0]) * 1e6))
+        panels.append(("control-valve lift [um]", {"valve": (x - x[0]) * 1e6}))
     if roles.get("control_volume"):
-        panels.append(("control-volume pressure [MPa]", results[f"{roles['control_volume']}.p"] * 1e-6))
+        panels.append(("control-volume pressure [MPa]",
+                       {"cv": results[f"{roles['control_volume']}.p"] * 1e-6}))
     x = results[f"{roles['needle']}.x"]
-    panels.append(("needle lift [um]", (x - x[0]) * 1e6))
-    panels.append(("injection rate [mm^3/ms]", results[f"{roles['nozzle']}.mdot"] / rho * 1e6))
-    fig, axes = plt.subplots(len(panels), 1, sharex=True, figsize=(8, 1.9 * len(panels) + 0.8))
-    for ax, (label, values) in zip(np.atleast_1d(axes), panels):
-        ax.plot(results.time * 1e3, values)
-        ax.set_ylabel(label, fontsize=8)
-        ax.grid(True, alpha=0.3)
-    np.atleast_1d(axes)[-1].set_xlabel("time [ms]")
-    fig.suptitle(circuit.name)
-    fig.tight_layout()
-    save_figure(fig, path, dpi=110)
-    plt.close(fig)
+    panels.append(("needle lift [um]", {"needle": (x - x[0]) * 1e6}))
+    panels.append(("injection rate [mm^3/ms]",
+                   {"rate": results[f"{roles['nozzle']}.mdot"] / rho * 1e6}))
+    stacked_panels(circuit.name, results.time, panels, path)

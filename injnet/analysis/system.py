@@ -88,16 +88,10 @@ def summarize_system(circuit: Circuit, results: Results) -> SystemSummary:
 def system_sheet(circuit: Circuit, results: Results, path: str) -> None:
     """The system sheet: the rail pressure, every injector's injection rate and the pump's
     delivery (volume flow at the reference density) on one time axis."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..io.destination import save_figure
+    from ..io.plotting import stacked_panels
 
     roles = circuit.report.get("system") or {}
     rho = reference_density(circuit)
-    ms = results.time * 1e3
     panels: list[tuple[str, dict[str, np.ndarray]]] = []
     rail = _names(roles, "rail")
     if rail:
@@ -111,16 +105,4 @@ def system_sheet(circuit: Circuit, results: Results, path: str) -> None:
         panels.append(("pump delivery [mm^3/ms]", pumps))
     if not panels:
         raise CircuitError("the system report names no rail, pump or injectors to draw")
-    fig, axes = plt.subplots(len(panels), 1, sharex=True, figsize=(9, 2.2 * len(panels) + 0.8))
-    for ax, (label, curves) in zip(np.atleast_1d(axes), panels):
-        for name, values in curves.items():
-            ax.plot(ms, values, label=name, linewidth=1)
-        if len(curves) > 1:
-            ax.legend(fontsize=7, ncol=len(curves), loc="upper right")
-        ax.set_ylabel(label, fontsize=8)
-        ax.grid(True, alpha=0.3)
-    np.atleast_1d(axes)[-1].set_xlabel("time [ms]")
-    fig.suptitle(circuit.name)
-    fig.tight_layout()
-    save_figure(fig, path, dpi=110)
-    plt.close(fig)
+    stacked_panels(circuit.name, results.time, panels, path, width=9.0)

@@ -74,3 +74,28 @@ def plot_columns(results: Results, columns: Sequence[str] | None = None,
         save_figure(fig, path, dpi=110)
         plt.close(fig)
     return fig
+
+
+def stacked_panels(title: str, time, panels: Sequence[tuple[str, dict]], path: str | Path,
+                   width: float = 8.0) -> None:
+    """Panels on one time axis [ms], one above the other: ``panels`` are (y label,
+    {curve name: values}); a legend where a panel has several curves."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(panels), 1, sharex=True,
+                             figsize=(width, 1.9 * len(panels) + 0.8), squeeze=False)
+    for ax, (label, curves) in zip(axes[:, 0], panels):
+        for name, values in curves.items():
+            ax.plot(time * 1e3, values, label=name, linewidth=1)
+        if len(curves) > 1:
+            ax.legend(fontsize=7, ncol=len(curves), loc="upper right")
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("time [ms]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=110)
+    plt.close(fig)
