@@ -419,7 +419,8 @@ def _port_texts(data) -> list[str]:
     from injnet.core.component import component_types
 
     names = list((data.get("components") or {}) if isinstance(data, dict) else []) or ["x"]
-    ports = sorted({p for cls in component_types().values() for p in cls.ports}
+    ports = sorted({p for cls in component_types().values()
+                    for p in (cls.ports if isinstance(cls.ports, dict) else ())}
                    | {"inlet", "return", "cylinder", "gallery", "needle", "p", "n"})
     return [f"{c}.{p}" for c in names[:12] for p in ports[:40]] + list(PORT_TEXTS)
 

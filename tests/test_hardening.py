@@ -95,6 +95,15 @@ def test_an_equation_named_by_its_component_is_located(tmp_path, capsys):
     assert f"{path}:2: component 'v1': the equation of v1 fixes only parameters" in line
 
 
+def test_a_static_start_that_finds_no_equilibrium_is_located_at_a_mass(capsys):
+    # a rail of 20,000 GPa: no position of the needle and piston balances it (fuzz finding)
+    model = MODELS / "solenoid_injector.yaml"
+    line = one_error_line(capsys, main(["simulate", str(model), "--set", "rail.p=20000GPa",
+                                        "--t-end", "0.05 ms"]))
+    assert line.startswith(f"error: {model}:") and "needle_piston.yaml:" in line
+    assert "static initialisation failed" in line and "largest accelerations at the start" in line
+
+
 def test_an_unknown_port_is_refused_at_load_by_every_command(tmp_path, capsys):
     path = tmp_path / "c.yaml"
     path.write_text(GOOD.replace("[rail.port, z.a]", "[rail.port, z.m]"))

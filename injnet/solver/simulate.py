@@ -217,7 +217,8 @@ class Simulator:
             code = re.search(r"IDA_[A-Z_]+", str(err))
             raise SolverError("static initialisation failed: the masses found no equilibrium at "
                               f"t = 0 ({code.group(0) if code else 'IDAS failed'}; are the "
-                              "loads on some mass unbalanced or beyond its stops?)") from None
+                              "loads on some mass unbalanced or beyond its stops?); "
+                              f"{self._unbalanced(x, z, q)}") from None
         x_eq, z_eq = xf[-1].copy(), zf[-1].copy()
         x_scale = q[dae.np + 1:dae.np + 1 + dae.nx]
         speeds = [abs(x_eq[j] * x_scale[j]) for _, j in m.mechanical]
@@ -229,6 +230,19 @@ class Simulator:
             x_eq[j] = 0.0
         self._starts.put(q.tobytes(), (x_eq.copy(), z_eq.copy()))
         return x_eq, z_eq
+
+    def _unbalanced(self, x: np.ndarray, z: np.ndarray, q: np.ndarray) -> str:
+        """The masses with the largest accelerations at the start (the loads the relaxation
+        could not balance), non-finite ones first: what a static-start failure names."""
+        m, dae = self.model, self.dae
+        rhs = ca.Function("rhs", [dae.t, dae.x, dae.z, dae.p], [dae.ode])
+        x_scale = q[dae.np + 1:dae.np + 1 + dae.nx]
+        with np.errstate(all="ignore"):
+            rate = np.array(rhs(0.0, x, z, q)).ravel() * x_scale
+        speeds = [j for _, j in m.mechanical]
+        order = sorted(speeds, key=lambda j: (np.isfinite(rate[j]), -abs(np.nan_to_num(rate[j]))))
+        return "largest accelerations at the start: " + ", ".join(
+            f"d/dt {m.x_names[j]} = {rate[j]:.3g} m/s^2" for j in order[:3])
 
     def _relaxation(self) -> ca.Function:
         """The integrator of the static relaxation (``_static_start``), built once."""
