@@ -39,6 +39,9 @@ LINEAR_SOLVER = "csparse"
 #: absolute tolerance of the sensitivities, as a multiple of the states' (scaled, relative
 #: directions): see ``Sensitivities._sensitivity_integrator``
 LOOSE = 1e8
+#: steps the sensitivities of a segment may take before their tolerance is loosened (the
+#: injector's whole event takes 12,000 at rtol 1e-8)
+_FIRST_STEPS = 30000
 _RELAX_RATE = 2e4  # [1/s] artificial damping of the static initialisation (as the simulator's)
 _RELAX_TIME = 0.03  # [s]
 
@@ -102,6 +105,7 @@ class Sensitivities:
                 "parameters that leave the corners in place")
         self._build([columns[c] for c in outputs])
         self._cache: dict[tuple, ca.Function] = {}
+        self._loosened: set[float] = set()  # segment starts whose sensitivities need LOOSE*1e3
         self.stats: dict[str, float] = {"runs": 0, "sensitivity_runs": 0}
 
     def _build(self, rows: list[int]) -> None:
@@ -141,7 +145,8 @@ class Sensitivities:
         return self._cache[key]
 
     def _sensitivity_integrator(self, t0: float, grid: tuple[float, ...], rtol: float,
-                                max_step: float) -> ca.Function:
+                                max_step: float, loose: float = LOOSE, steps: int = 200000
+                                ) -> ca.Function:
         """The forward derivative of the states' integrator, one direction per parameter.
 
         The steps are chosen by the states' error: the sensitivities of the augmented DAE (of
@@ -157,17 +162,37 @@ class Sensitivities:
         equations are linear, and the checks against central differences agree as well in
         half the time.
         """
-        key = ("sensitivities", t0, grid, rtol, max_step)
+        key = ("sensitivities", t0, grid, rtol, max_step, loose, steps)
         if key not in self._cache:
+            opts = {**self._options(rtol, max_step), "max_num_steps": steps}
             F = ca.integrator("states", "idas", self._dae, t0, list(grid),
-                              self._sensitivity_options(self._options(rtol, max_step)))
+                              self._sensitivity_options(opts, loose))
             self._cache[key] = F.forward(len(self._ip))
         return self._cache[key]
 
-    def _sensitivity_options(self, opts: dict) -> dict:
+    def _sensitivities(self, t0: float, grid: tuple[float, ...], rtol: float, max_step: float,
+                       **inputs: object) -> dict:
+        """One segment of the states with their sensitivities. A segment whose sensitivities
+        run out of steps (more than ``_FIRST_STEPS``) is run again with their tolerance a
+        thousand times looser, and starts so in later runs (the fit's iterations): they then
+        steer the steps only where they grow a thousand times larger still (the injector's
+        needle on its seat with the parameters a few per cent off). Other failures are tried
+        at tighter tolerances, as the states are."""
+        build = partial(self._sensitivity_integrator, t0, grid, max_step=max_step)
+        if t0 not in self._loosened:
+            try:
+                return _call(build(rtol, steps=_FIRST_STEPS), **inputs)
+            except SolverError as err:
+                if "IDA_TOO_MUCH_WORK" not in err.message:
+                    return _retried(build, rtol, **inputs)
+            self._loosened.add(t0)
+        self.stats["loosened"] = self.stats.get("loosened", 0) + 1
+        return _retried(partial(build, loose=LOOSE * 1e3), rtol, **inputs)
+
+    def _sensitivity_options(self, opts: dict, loose: float = LOOSE) -> dict:
         n, nx, nz = len(self._ip), self._dae["x"].numel(), self._dae["z"].numel()
         tol = opts["abstol"]
-        loose = LOOSE * tol
+        loose = loose * tol
         aug = {"abstolv": [tol] * nx + [loose] * (nx * n) + [tol] * nz + [loose] * (nz * n)}
         return {**opts, "second_order_correction": False, "augmented_options": aug}
 
@@ -300,11 +325,10 @@ class Sensitivities:
             if n:
                 Y[:, reported] = np.array(self._mapped("y", n)(T, X, Z, P))
             if derivatives:
-                fwd = _retried(partial(self._sensitivity_integrator, t0, tuple(grid),
-                                       max_step=max_step), rtol, x0=x, z0=zf[:, 0], p=pp,
-                               fwd_x0=sx, fwd_z0=self._consistent(t0, x, zf[:, 0], pp, sx,
-                                                                   seed_p),
-                               fwd_p=seed_p)
+                fwd = self._sensitivities(t0, tuple(grid), rtol, max_step, x0=x, z0=zf[:, 0],
+                                          p=pp, fwd_x0=sx, fwd_p=seed_p,
+                                          fwd_z0=self._consistent(t0, x, zf[:, 0], pp, sx,
+                                                                  seed_p))
                 self.stats["sensitivity_runs"] += 1
                 # columns direction by direction, each over the grid
                 sxf = np.array(fwd["fwd_xf"]).reshape(len(x), n_par, len(grid))
