@@ -17,6 +17,7 @@ import casadi as ca
 
 from injnet.core.component import Component
 from injnet.core.declarations import Parameter, State, Unknown, Variable
+from injnet.core.errors import CircuitError
 from injnet.core.ports import MagneticPort, Pin
 
 from .electrical import _TwoPin
@@ -92,6 +93,12 @@ class RadialGap(_FluxTube):
     d_e = Parameter("m", "outer diameter of the gap", min=0, exclusive_min=True)
     d_i = Parameter("m", "inner diameter of the gap", min=0, exclusive_min=True)
     t = Parameter("m", "axial length of the gap", min=0, exclusive_min=True)
+
+    def check(self):
+        d_e, d_i = self.values.get("d_e"), self.values.get("d_i")
+        if isinstance(d_e, float) and isinstance(d_i, float) and d_e <= d_i:
+            raise CircuitError(f"d_e = {d_e:g} m must exceed d_i = {d_i:g} m (a gap of no width "
+                               "has no reluctance: ln(d_e/d_i) = 0)")
 
     def equations(self, s):
         self.tube(s, radial_reluctance(s.d_e, s.d_i, s.t), math.pi * (s.d_e + s.d_i) / 2 * s.t)

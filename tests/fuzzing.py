@@ -418,9 +418,9 @@ def _port_texts(data) -> list[str]:
     catalogue's port names, and malformed ones."""
     from injnet.core.component import component_types
 
-    names = list((data.get("components") or {}) if isinstance(data, dict) else []) or ["x"]
-    ports = sorted({p for cls in component_types().values()
-                    for p in (cls.ports if isinstance(cls.ports, dict) else ())}
+    comps = data.get("components") if isinstance(data, dict) else None
+    names = (list(comps) if isinstance(comps, dict) else []) or ["x"]  # a mutated file's
+    ports = sorted({p for cls in component_types().values() for p in cls.ports}
                    | {"inlet", "return", "cylinder", "gallery", "needle", "p", "n"})
     return [f"{c}.{p}" for c in names[:12] for p in ports[:40]] + list(PORT_TEXTS)
 

@@ -104,6 +104,16 @@ def test_a_static_start_that_finds_no_equilibrium_is_located_at_a_mass(capsys):
     assert "static initialisation failed" in line and "largest accelerations at the start" in line
 
 
+def test_a_radial_gap_of_no_width_is_refused_at_its_component(tmp_path, capsys):
+    # d_e = d_i: no reluctance, the flux undetermined (IDAS failed at t = 0: fuzz finding)
+    path = tmp_path / "c.yaml"
+    path.write_text("components:\n  gap: {type: radial_gap, d_e: 54 um, d_i: 54 um, t: 0.1 mm}\n"
+                    "  g0: {type: magnetic_ground}\n  g1: {type: magnetic_ground}\n"
+                    "connections: [[gap.m_p, g0.m], [gap.m_n, g1.m]]\n")
+    line = one_error_line(capsys, main(["simulate", str(path), "--t-end", "0.02 ms"]))
+    assert f"{path}:2: component 'gap'" in line and "must exceed d_i" in line
+
+
 def test_an_unknown_port_is_refused_at_load_by_every_command(tmp_path, capsys):
     path = tmp_path / "c.yaml"
     path.write_text(GOOD.replace("[rail.port, z.a]", "[rail.port, z.m]"))
