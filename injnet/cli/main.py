@@ -93,10 +93,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     _check_figure(args.plot)
     if args.columns and not args.plot:
         raise InjnetError("--columns chooses what --plot draws: give --plot FIGURE.png too")
-    results = simulate(circuit, t_end=_option_time("--t-end", args.t_end),
-                       dt=_option_time("--dt", args.dt), rtol=_option_rtol(args.rtol),
-                       max_step=_option_time("--max-step", args.max_step, zero=True),
-                       overrides=_fixed_overrides(circuit, args.set))
+    t_end, dt = _option_time("--t-end", args.t_end), _option_time("--dt", args.dt)
+    try:
+        results = simulate(circuit, t_end=t_end, dt=dt, rtol=_option_rtol(args.rtol),
+                           max_step=_option_time("--max-step", args.max_step, zero=True),
+                           overrides=_fixed_overrides(circuit, args.set))
+    except InjnetError as err:  # a grid the options made too fine: say which option
+        given = [f"{flag} {value}" for flag, value in (("--t-end", args.t_end), ("--dt", args.dt))
+                 if value]
+        if given and not err.where and err.message.startswith("the output grid"):
+            raise InjnetError(f"{' '.join(given)}: {err.message}") from None
+        raise
     stats = results.stats
     print(f"{circuit.name}: simulated {results.time[-1] * 1e3:.4g} ms in "
           f"{stats['wall_time'] * 1e3:.1f} ms ({int(stats['nsteps'])} steps), "

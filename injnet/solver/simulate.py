@@ -9,7 +9,7 @@ breakpoint) instead of stepping across the kink, and every segment is integrated
 segment time ``t_seg`` (its middle) as a parameter, so that each input is one smooth piece
 over the segment, ends included. A segment that fails is tried again at a
 tenth, then a hundredth of the tolerance (``stats["retries"]`` counts the segments that
-needed it) before the failure is reported.
+needed it) before the failure is reported; one that ran out of steps is reported at once.
 """
 
 from __future__ import annotations
@@ -141,8 +141,9 @@ class Simulator:
             except RuntimeError as err:
                 # retries of the segment at a tenth, then a hundredth of the tolerance: the
                 # corrector of a stiff, non-smooth system (contacts, valves closing) often
-                # passes then
-                for tighter in (rtol / 10, rtol / 100):
+                # passes then; a segment out of steps would only take more (none: it fails now)
+                out_of_steps = "IDA_TOO_MUCH_WORK" in str(err)
+                for tighter in () if out_of_steps else (rtol / 10, rtol / 100):
                     retry = self._integrator(t0, seg, tighter, max_step)
                     try:
                         xf, zf, stats = _quiet(retry, io.StringIO(), x, z, pp)
