@@ -1,9 +1,9 @@
 """injnet: acausal component-network modelling of fuel-injection systems.
 
     >>> import injnet
-    >>> results = injnet.simulate("models/control_volume.yaml")
+    >>> results = injnet.simulate("control_volume")  # a shipped model by name, or a file
     >>> results["cv.p"]            # control-volume pressure [Pa] on the output grid
-    >>> compiled = injnet.compile("models/control_volume.yaml")   # compile once ...
+    >>> compiled = injnet.compile("control_volume")                # compile once ...
     >>> compiled.simulate(parameters={"rail.p": "100 MPa"})       # ... run many times
     >>> injnet.linearize(compiled).modes                          # natural frequencies at rest
 """

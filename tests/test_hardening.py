@@ -237,6 +237,20 @@ def test_files_are_written_whole_or_not_at_all(tmp_path):
     assert target.read_text() == "new" and sorted(tmp_path.iterdir()) == [target]
 
 
+def test_written_files_get_the_permissions_of_a_plain_open(tmp_path):
+    from injnet.io.destination import atomic
+
+    mask = os.umask(0o022)
+    try:
+        with atomic(tmp_path / "r.csv") as temporary:
+            temporary.write_text("x")
+        (tmp_path / "plain.csv").write_text("x")
+    finally:
+        os.umask(mask)
+    modes = {p.name: p.stat().st_mode & 0o777 for p in tmp_path.iterdir()}
+    assert modes == {"r.csv": 0o644, "plain.csv": 0o644}  # mkstemp alone gave 0o600
+
+
 def test_a_study_whose_runs_all_fail_exits_non_zero(tmp_path, capsys):
     path, out = tmp_path / "c.yaml", tmp_path / "s.csv"
     path.write_text(GOOD)  # the orifice has a diameter: an area as well is refused

@@ -39,18 +39,26 @@ def check_destination(path: str | Path, suffixes: tuple[str, ...], what: str) ->
 @contextlib.contextmanager
 def atomic(path: str | Path) -> Iterator[Path]:
     """A temporary path beside ``path`` (same suffix) to write to; renamed to ``path`` when the
-    block ends without an error, removed otherwise."""
+    block ends without an error, removed otherwise. The file gets the permissions a plain
+    ``open`` would give it (0666 less the umask), not mkstemp's owner-only 0600."""
     path = Path(path)
     handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix,
                                          dir=path.parent if str(path.parent) else ".")
     os.close(handle)
     try:
         yield Path(temporary)
+        os.chmod(temporary, 0o666 & ~_umask())
         os.replace(temporary, path)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(temporary)
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)  # the only way to read it is to set it: put it back at once
+    os.umask(mask)
+    return mask
 
 
 def save_figure(fig, path: str | Path, **options) -> None:

@@ -209,7 +209,7 @@ class _Flattener:
         for name in given:
             if name not in declared:
                 _, _, where = given[name]
-                raise CircuitError(f"the subcircuit has no parameter '{name}'"
+                raise CircuitError(f"the subcircuit ({file.source}) has no parameter '{name}'"
                                    f"{suggest(name, declared)}; its parameters: "
                                    f"{', '.join(declared) or 'none'}", where)
         scope = prefix[:-1]
