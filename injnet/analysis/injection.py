@@ -126,9 +126,9 @@ class InjectionSummary:
         for injection in self.injections if len(self.injections) > 1 else []:
             lines.append(f"  {injection.name:34s} {injection.volume * 1e9:.3g} mm^3, "
                          f"{injection.start * 1e6:.4g} to {injection.end * 1e6:.4g} us")
-        lines += [fmt("soi_us", "start of injection", "us"),
-                  fmt("eoi_us", "end of injection", "us"),
-                  fmt("hydraulic_delay_us", "hydraulic delay after the command", "us"),
+        lines += [fmt("soi_us", "start of injection", "us", 4),  # to the us, not 2.36e+03
+                  fmt("eoi_us", "end of injection", "us", 4),
+                  fmt("hydraulic_delay_us", "hydraulic delay after the command", "us", 4),
                   fmt("needle_lift_um", "maximum needle lift", "um"),
                   fmt("valve_lift_um", "maximum control-valve lift", "um"),
                   fmt("dynamic_leak_mm3", "dynamic leakage per stroke", "mm^3"),

@@ -33,12 +33,16 @@ def validity_notes(circuit: Circuit, results: Results) -> list[str]:
             notes.append(f"the {fluid.model_name} fluid laws are fitted up to {valid[1] * 1e-6:g} "
                          f"MPa; {worst} reached {top * 1e-6:.4g} MPa (extrapolated)")
     p_v = float(fluid.values.get("vapour_pressure", 0.0))
-    for limit, what in ((p_v, f"the vapour pressure ({p_v * 1e-3:g} kPa)"), (0.0, "zero")):
-        below = {n: v for n, v in columns.items() if np.min(v) < limit}
-        if below:
-            worst = min(below, key=lambda n: float(np.min(below[n])))
-            span = max(float(np.sum(dt[v < limit])) for v in below.values())
-            notes.append(f"{len(below)} pressure{'s' if len(below) > 1 else ''} went below {what}"
-                         f" ({worst} down to {np.min(below[worst]) * 1e-6:.3g} MPa, for up to "
-                         f"{span * 1e6:.3g} us): a pseudo-cavitation law, not a two-phase model")
+    below = {n: v for n, v in columns.items() if np.min(v) < p_v}
+    if below:  # one note: those below zero are among those below the vapour pressure
+        worst = min(below, key=lambda n: float(np.min(below[n])))
+        span = max(float(np.sum(dt[v < p_v])) for v in below.values())
+        negative = {n: v for n, v in below.items() if np.min(v) < 0.0}
+        zero = (f"; {len(negative)} below zero, for up to "
+                f"{max(float(np.sum(dt[v < 0.0])) for v in negative.values()) * 1e6:.3g} us"
+                if negative else "")
+        notes.append(f"{len(below)} pressure{'s' if len(below) > 1 else ''} went below the vapour "
+                     f"pressure ({p_v * 1e-3:g} kPa) ({worst} down to "
+                     f"{np.min(below[worst]) * 1e-6:.3g} MPa, for up to {span * 1e6:.3g} us{zero})"
+                     ": a pseudo-cavitation law, not a two-phase model")
     return notes
