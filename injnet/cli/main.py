@@ -390,9 +390,13 @@ def _cmd_export_fmu(args: argparse.Namespace) -> int:
     info = export_fmu(circuit, args.out, inputs=args.inputs or (), outputs=args.outputs,
                       compile=not args.source_only, initialize=args.initialize)
     kind = f"binary {info.binary} and sources" if info.binary else "sources only (no C compiler)"
-    print(f"{circuit.name}: FMI 2.0 model exchange, {info.states} states, {info.algebraic} "
-          f"algebraic unknowns solved inside, {info.parameters} parameters, "
-          f"{len(info.inputs)} inputs, {len(info.outputs)} outputs; {kind}; generated in "
+    def count(n: int, what: str) -> str:
+        return f"{n} {what}{'' if n == 1 else 's'}"
+
+    print(f"{circuit.name}: FMI 2.0 model exchange, {count(info.states, 'state')}, "
+          f"{count(info.algebraic, 'algebraic unknown')} solved inside, "
+          f"{count(info.parameters, 'parameter')}, {count(len(info.inputs), 'input')}, "
+          f"{count(len(info.outputs), 'output')}; {kind}; generated in "
           f"{info.generate_time:.1f} s, compiled in {info.compile_time:.1f} s; wrote {info.path}")
     return 0
 
