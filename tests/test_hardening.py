@@ -61,6 +61,8 @@ def one_error_line(capsys, code: int) -> str:
      "l: &l [*k, *k]\nm: &m [*l, *l]\nn: &n [*m, *m]\no: &o [*n, *n]\np: &p [*o, *o]\n"
      "q: &q [*p, *p]\nr: &r [*q, *q]\ns: &s [*r, *r]\nt: &t [*s, *s]\nu: &u [*t, *t]\n"
      "components: {x: {type: tank, p: *u}}\nconnections: []\n", "aliases"),
+    ("# a comment\na: &a [*a]\ncomponents: {t: {type: tank}}\n",  # hung: fuzz finding
+     ":2: an alias (*name) inside the value it names"),
     ("report: {injector: {nozzle: cv, needle: cv}}\n" + GOOD, "(chamber) has no result"),
     ("components:\n  t: {type: tank, p: '@'}\nconnections: []\n", "parameter 't.p': '@' is not a "
      "reference"),

@@ -69,13 +69,19 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _sequen
 
 
 def _expanded_size(root: yaml.Node) -> int:
-    """The number of nodes the document holds once every alias is expanded."""
+    """The number of nodes the document holds once every alias is expanded; a CircuitError
+    for a node that holds itself (``a: &a [*a]``: no expansion ends)."""
     sizes: dict[int, int] = {}
+    open_: set[int] = set()  # expanded, their children not yet counted: the ancestors
     stack: list[tuple[yaml.Node, bool]] = [(root, False)]
     while stack:
         node, done = stack.pop()
         if id(node) in sizes:
             continue
+        if not done and id(node) in open_:
+            raise CircuitError("an alias (*name) inside the value it names: the value would "
+                               "hold itself without end", f"line {node.start_mark.line + 1}")
+        open_.add(id(node))
         children: list[yaml.Node] = []
         if isinstance(node, yaml.SequenceNode):
             children = list(node.value)
