@@ -212,6 +212,7 @@ class Simulator:
             return known[0].copy(), known[1].copy()
         if self._relax is None:
             self._relax = self._relaxation()
+        x_scale = q[dae.np + 1:dae.np + 1 + dae.nx]
         try:
             xf, zf, _ = _quiet(self._relax, io.StringIO(), x, z, q)
         except RuntimeError as err:
@@ -219,9 +220,8 @@ class Simulator:
             raise SolverError("static initialisation failed: the masses found no equilibrium at "
                               f"t = 0 ({code.group(0) if code else 'IDAS failed'}; are the "
                               "loads on some mass unbalanced or beyond its stops?); "
-                              f"{self._unbalanced(x, z, q)}") from None
+                              f"{self._unbalanced(x, z, q, x_scale)}") from None
         x_eq, z_eq = xf[-1].copy(), zf[-1].copy()
-        x_scale = q[dae.np + 1:dae.np + 1 + dae.nx]
         speeds = [abs(x_eq[j] * x_scale[j]) for _, j in m.mechanical]
         if max(speeds) > 1e-6:
             worst = m.x_names[m.mechanical[int(np.argmax(speeds))][1]]
@@ -232,14 +232,20 @@ class Simulator:
         self._starts.put(q.tobytes(), (x_eq.copy(), z_eq.copy()))
         return x_eq, z_eq
 
-    def _unbalanced(self, x: np.ndarray, z: np.ndarray, q: np.ndarray) -> str:
+    def _rates(self, t: float, x: np.ndarray, z: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """d x / dt of the scaled states at one point (per nominal: times x_scale for SI); for
+        the failure reports, off the hot path."""
+        dae = self.dae
+        rhs = ca.Function("rhs", [dae.t, dae.x, dae.z, dae.p], [dae.ode])
+        with np.errstate(all="ignore"):
+            return np.array(rhs(t, x, z, q)).ravel()
+
+    def _unbalanced(self, x: np.ndarray, z: np.ndarray, q: np.ndarray, x_scale: np.ndarray
+                    ) -> str:
         """The masses with the largest accelerations at the start (the loads the relaxation
         could not balance), non-finite ones first: what a static-start failure names."""
-        m, dae = self.model, self.dae
-        rhs = ca.Function("rhs", [dae.t, dae.x, dae.z, dae.p], [dae.ode])
-        x_scale = q[dae.np + 1:dae.np + 1 + dae.nx]
-        with np.errstate(all="ignore"):
-            rate = np.array(rhs(0.0, x, z, q)).ravel() * x_scale
+        m = self.model
+        rate = self._rates(0.0, x, z, q) * x_scale
         speeds = [j for _, j in m.mechanical]
         order = sorted(speeds, key=lambda j: (np.isfinite(rate[j]), -abs(np.nan_to_num(rate[j]))))
         return "largest accelerations at the start: " + ", ".join(
@@ -301,9 +307,7 @@ class Simulator:
         names = self.model.x_names
         culprits = ""
         if names:
-            dae = self.dae
-            rhs = ca.Function("rhs", [dae.t, dae.x, dae.z, dae.p], [dae.ode])
-            rate = np.array(rhs(t_last, x_last, z_last, q)).ravel()  # scaled: per nominal
+            rate = self._rates(t_last, x_last, z_last, q)  # scaled: per nominal
             bad = [i for i in range(len(names)) if not np.isfinite(x_last[i] + rate[i])]
             order = bad or list(np.argsort(-np.abs(rate))[:3])
             culprits = f"; fastest-changing states at t = {t_last:.6g} s: " + ", ".join(
