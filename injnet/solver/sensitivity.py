@@ -58,15 +58,17 @@ def _call(F: ca.Function, **inputs: object) -> dict:
                               f"({code.group(0) if code else str(err).splitlines()[-1]})") from None
 
 
-def _retried(build, rtol: float, **inputs: object) -> dict:
-    """Call the integrator ``build(tolerance)`` makes; a segment that fails is tried again at a
-    tenth, then a hundredth of the tolerance, as the simulator does (the corrector of a stiff,
-    non-smooth system often passes then)."""
-    for tighter in (1, 10, 100):
+def _retried(build, rtol: float, tighter: tuple[int, ...] = (1, 10, 100), **inputs: object
+             ) -> dict:
+    """Call the integrator ``build(tolerance)`` makes at ``rtol`` divided by each of
+    ``tighter`` in turn until one passes: a segment that fails is tried again at a tenth, then
+    a hundredth of the tolerance, as the simulator does (the corrector of a stiff, non-smooth
+    system often passes then)."""
+    for factor in tighter:
         try:
-            return _call(build(rtol / tighter), **inputs)
+            return _call(build(rtol / factor), **inputs)
         except SolverError:
-            if tighter == 100:
+            if factor == tighter[-1]:
                 raise
     raise AssertionError("unreachable")
 
@@ -183,8 +185,8 @@ class Sensitivities:
             try:
                 return _call(build(rtol, steps=_FIRST_STEPS), **inputs)
             except SolverError as err:
-                if "IDA_TOO_MUCH_WORK" not in err.message:
-                    return _retried(build, rtol, **inputs)
+                if "IDA_TOO_MUCH_WORK" not in err.message:  # the first try is the one just made
+                    return _retried(build, rtol, (10, 100), **inputs)
             self._loosened.add(t0)
         self.stats["loosened"] = self.stats.get("loosened", 0) + 1
         return _retried(partial(build, loose=LOOSE * 1e3), rtol, **inputs)
