@@ -20,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .. import __version__
-from ..core.errors import InjnetError
+from ..core.errors import InjnetError, RunSettingError
 
 
 def _parse_sets(items: Sequence[str]) -> dict[str, str]:
@@ -98,10 +98,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         results = simulate(circuit, t_end=t_end, dt=dt, rtol=_option_rtol(args.rtol),
                            max_step=_option_time("--max-step", args.max_step, zero=True),
                            overrides=_fixed_overrides(circuit, args.set))
-    except InjnetError as err:  # a grid the options made too fine: say which option
-        given = [f"{flag} {value}" for flag, value in (("--t-end", args.t_end), ("--dt", args.dt))
-                 if value]
-        if given and not err.where and err.message.startswith("the output grid"):
+    except RunSettingError as err:  # a setting the options gave: say which option
+        options = {"t_end": ("--t-end", args.t_end), "dt": ("--dt", args.dt)}
+        given = [f"{options[k][0]} {options[k][1]}" for k in err.settings
+                 if k in options and options[k][1]]
+        if given and not err.where:
             raise InjnetError(f"{' '.join(given)}: {err.message}") from None
         raise
     stats = results.stats

@@ -29,6 +29,19 @@ class CircuitError(InjnetError):
     """The circuit description is wrong: unknown type, bad parameter, bad connection."""
 
 
+class RunSettingError(CircuitError):
+    """A run setting that cannot give a result; ``settings`` names those at fault ("t_end",
+    "dt", "rtol", "max_step"), so that a command line can name its options."""
+
+    def __init__(self, message: str, where: str | None = None,
+                 settings: tuple[str, ...] = ()) -> None:
+        super().__init__(message, where)
+        self.settings = settings
+
+    def located(self, where: str) -> InjnetError:
+        return self if self.where else RunSettingError(self.message, where, self.settings)
+
+
 class StructureError(InjnetError):
     """The equations of a circuit are not a solvable index-1 DAE."""
 

@@ -20,7 +20,7 @@ from collections.abc import Mapping
 
 from ..compiler.dae import Model, compile_circuit
 from ..core.circuit import Circuit
-from ..core.errors import CircuitError, InjnetError
+from ..core.errors import CircuitError, InjnetError, RunSettingError
 from ..core.units import to_si
 from .record import run_record
 from .results import Results
@@ -51,20 +51,22 @@ def check_run(t_end: float, dt: float | None, rtol: float, max_step: float,
               columns: int) -> None:
     """Refuse run settings that cannot give a result: a clear error with the limit."""
     if t_end <= 0:
-        raise CircuitError(f"t_end must be > 0 s, got {t_end:g} s")
+        raise RunSettingError(f"t_end must be > 0 s, got {t_end:g} s", settings=("t_end",))
     if dt is not None and dt <= 0:
-        raise CircuitError(f"dt (the output interval) must be > 0 s, got {dt:g} s")
+        raise RunSettingError(f"dt (the output interval) must be > 0 s, got {dt:g} s",
+                              settings=("dt",))
     if max_step < 0:
-        raise CircuitError(f"max_step must be >= 0 s (0: no limit), got {max_step:g} s")
+        raise RunSettingError(f"max_step must be >= 0 s (0: no limit), got {max_step:g} s",
+                              settings=("max_step",))
     if not RTOL_RANGE[0] <= rtol <= RTOL_RANGE[1]:
-        raise CircuitError(f"rtol {rtol:g} is out of range: IDAS needs {RTOL_RANGE[0]:g} <= rtol "
-                           f"<= {RTOL_RANGE[1]:g}")
+        raise RunSettingError(f"rtol {rtol:g} is out of range: IDAS needs {RTOL_RANGE[0]:g} <= "
+                              f"rtol <= {RTOL_RANGE[1]:g}", settings=("rtol",))
     points = t_end / dt if dt else 0.0
     if points > MAX_POINTS or points * max(columns, 1) > MAX_VALUES:
-        raise CircuitError(
+        raise RunSettingError(
             f"the output grid t_end / dt = {t_end:g} s / {dt:g} s = {points:.3g} points of "
             f"{columns} columns is too fine (at most {MAX_POINTS:,} points and "
-            f"{MAX_VALUES:,} values): raise dt or lower t_end")
+            f"{MAX_VALUES:,} values): raise dt or lower t_end", settings=("t_end", "dt"))
 
 
 class CompiledCircuit:
