@@ -13,27 +13,16 @@ Run: python benchmarks/bench_control_volume.py
 from __future__ import annotations
 
 import math
-import statistics
-import time
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
+from timing import median_time
 
 import injnet
 
 MODEL = Path(__file__).resolve().parents[1] / "models" / "control_volume.yaml"
 REPEAT = 15
-
-
-def median_time(fn, repeat: int = REPEAT) -> float:
-    fn()  # warm-up: first-call costs (imports inside libraries, caches) are not the steady state
-    samples = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        samples.append(time.perf_counter() - start)
-    return statistics.median(samples)
 
 
 def hand_written(t_end: float, dt: float, rtol: float) -> np.ndarray:
@@ -83,15 +72,16 @@ def hand_written(t_end: float, dt: float, rtol: float) -> np.ndarray:
 def main() -> None:
     circuit = injnet.load_circuit(MODEL)
     t_end, dt, rtol = circuit.settings["t_end"], circuit.settings["dt"], circuit.settings["rtol"]
-    t_load = median_time(lambda: injnet.compile_circuit(injnet.load_circuit(MODEL)))
+    t_load = median_time(lambda: injnet.compile_circuit(injnet.load_circuit(MODEL)), REPEAT,
+                         warm_up=True)
 
     def first_simulate():
         injnet.api._COMPILED.clear()  # no compiled model kept: compile + build + run
         injnet.simulate(circuit)
 
-    t_first = median_time(first_simulate)
-    t_again = median_time(lambda: injnet.simulate(circuit))
-    t_hand = median_time(lambda: hand_written(t_end, dt, rtol))
+    t_first = median_time(first_simulate, REPEAT, warm_up=True)
+    t_again = median_time(lambda: injnet.simulate(circuit), REPEAT, warm_up=True)
+    t_hand = median_time(lambda: hand_written(t_end, dt, rtol), REPEAT, warm_up=True)
     ours = injnet.simulate(circuit)["cv.p"]
     theirs = hand_written(t_end, dt, rtol)
     print(f"control volume, {t_end * 1e3:g} ms, {round(t_end / dt)} output steps, rtol {rtol:g}")

@@ -20,13 +20,12 @@ Run: python benchmarks/bench_fit.py [--fit-only | --jacobian-only]
 
 from __future__ import annotations
 
-import statistics
 import sys
-import time
 from functools import partial
 from pathlib import Path
 
 import numpy as np
+from timing import median_time
 
 import injnet
 from injnet.analysis.fit import fit
@@ -72,16 +71,6 @@ def _error(J, reference):
                for k in range(reference.shape[0]) for j in range(reference.shape[2]))
 
 
-def _median_time(fn):
-    fn()
-    samples = []
-    for _ in range(REPEAT):
-        start = time.perf_counter()
-        fn()
-        samples.append(time.perf_counter() - start)
-    return statistics.median(samples)
-
-
 def jacobians() -> None:
     print("Jacobian of 2 columns x 401 instants by 3 parameters")
     print(f"{'model':18s} {'rtol':>6s} {'sensitivities':>14s} {'central diff.':>14s} "
@@ -97,8 +86,9 @@ def jacobians() -> None:
         J = sens.run(p, times, rtol=rtol, initialize=initialize, derivatives=True)[1]
         F = _central(sens, p, times, rtol, initialize)
         settings = {"rtol": rtol, "initialize": initialize}
-        t_sens = _median_time(partial(sens.run, p, times, derivatives=True, **settings))
-        t_run = _median_time(partial(sens.run, p, times, **settings))
+        t_sens = median_time(partial(sens.run, p, times, derivatives=True, **settings),
+                             REPEAT, warm_up=True)
+        t_run = median_time(partial(sens.run, p, times, **settings), REPEAT, warm_up=True)
         t_fd = (2 * len(keys) + 1) * t_run
         print(f"{name:18s} {rtol:6.0e} {t_sens:12.3f} s {t_fd:12.3f} s {t_fd / t_sens:6.2f} "
               f"{_error(J, reference):12.2e} {_error(F, reference):11.2e} {spread:10.2e}")

@@ -10,23 +10,15 @@ the file size. Median of three writes and reads each.
 
 from __future__ import annotations
 
-import statistics
 import tempfile
 import time
 from pathlib import Path
 
+from timing import median_time
+
 import injnet
 
 MODEL = Path(__file__).resolve().parents[1] / "models" / "water_hammer.yaml"
-
-
-def median_time(action, repeat: int = 3) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        action()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:

@@ -11,25 +11,16 @@ Run: python benchmarks/bench_schematic.py
 
 from __future__ import annotations
 
-import statistics
 import tempfile
-import time
 from pathlib import Path
+
+from timing import median_time
 
 from injnet.io.yaml_loader import load_circuit
 from injnet.schematic import build_scene
 from injnet.schematic.render import render
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
-
-
-def _median(run, repeat: int = 3) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:
@@ -41,8 +32,8 @@ def main() -> None:
         for expand in (False, True) if circuit.subcircuits else (False,):
             scene = build_scene(circuit, expand=expand)  # warm: fonts, caches
             render(scene, out / "warm.svg")
-            t_scene = _median(lambda: build_scene(circuit, expand=expand))  # noqa: B023
-            t = {fmt: _median(lambda: render(scene, out / f"{path.stem}.{fmt}"))  # noqa: B023
+            t_scene = median_time(lambda: build_scene(circuit, expand=expand))  # noqa: B023
+            t = {fmt: median_time(lambda: render(scene, out / f"{path.stem}.{fmt}"))  # noqa: B023
                  for fmt in ("svg", "png", "pdf")}
             name = path.stem + ("+x" if expand else "")
             print(f"{name:20s} {len(scene.symbols):5d} {t_scene:7.3f} {t['svg']:7.3f} "

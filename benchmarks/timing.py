@@ -1,4 +1,4 @@
-"""Timing helper shared by the benchmarks that compare implementations in one process."""
+"""Timing helpers shared by the benchmarks (one process, time.perf_counter)."""
 
 from __future__ import annotations
 
@@ -19,3 +19,17 @@ def interleaved(runs: dict[str, Callable[[], object]], repeat: int) -> dict[str,
             run()
             samples[name].append(time.perf_counter() - start)
     return {name: statistics.median(values) for name, values in samples.items()}
+
+
+def median_time(run: Callable[[], object], repeat: int = 3, warm_up: bool = False) -> float:
+    """Median seconds of ``repeat`` calls of ``run``; with ``warm_up`` after one call that is
+    not counted (first-call costs, such as imports inside libraries and caches, are not the
+    steady state)."""
+    if warm_up:
+        run()
+    samples = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        run()
+        samples.append(time.perf_counter() - start)
+    return statistics.median(samples)
