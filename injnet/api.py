@@ -12,8 +12,8 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from .core.circuit import Circuit
-from .core.declarations import Parameter, Ref
-from .core.errors import CircuitError, InjnetError
+from .core.declarations import Parameter
+from .core.errors import CircuitError
 from .io.yaml_loader import load_circuit
 from .solver.compiled import CompiledCircuit
 from .solver.results import Results
@@ -49,18 +49,8 @@ def parameter_declaration(circuit: Circuit, key: str, flag: str = "--set") -> Pa
 def split_overrides(circuit: Circuit, overrides: Mapping[str, object],
                     flag: str = "--set") -> dict[str, object]:
     """Validate {"comp.param": value} against the declarations; return SI values by key
-    (a value, not a reference: what a parameter follows is the file's to say)."""
-    converted: dict[str, object] = {}
-    for key, raw in overrides.items():
-        declaration = circuit.declaration(key, flag)
-        try:
-            converted[key] = declaration.convert(raw)
-        except InjnetError as err:
-            raise CircuitError(f"{flag} {key}: {err.message}") from None
-        if isinstance(converted[key], Ref):
-            raise CircuitError(f"{flag} {key}={raw}: a reference cannot be set by an override; "
-                               "give a value")
-    return converted
+    (``Circuit.convert_overrides``, its errors naming ``flag``)."""
+    return circuit.convert_overrides(overrides, flag)
 
 
 def _compiled_for(circuit: Circuit, compiled: bool | None) -> CompiledCircuit:

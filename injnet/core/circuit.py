@@ -271,21 +271,29 @@ class Circuit:
             key = link
 
     # --- variants --------------------------------------------------------------------------
+    def convert_overrides(self, overrides: Mapping[str, object], flag: str = "override"
+                          ) -> dict[str, object]:
+        """{"comp.param": value} checked against the declarations, as SI values by key; a
+        value, not a reference (what a parameter follows is the file's to say). Errors name
+        ``flag`` (the option the values came from)."""
+        converted: dict[str, object] = {}
+        for key, raw in overrides.items():
+            declaration = self.declaration(key, flag)
+            try:
+                converted[key] = declaration.convert(raw)
+            except InjnetError as err:
+                raise CircuitError(f"{flag} {key}: {err.message}") from None
+            if isinstance(converted[key], Ref):
+                raise CircuitError(f"{flag} {key}={raw}: a reference cannot be set by an "
+                                   "override; give a value")
+        return converted
+
     def with_overrides(self, overrides: Mapping[str, object]) -> Circuit:
         """A copy with parameters changed: {"comp.param": value, "noz.d_hole": "130 um",
         "fluid.temperature": "60 degC"}. Every component is built again, so its checks hold
         for the new values; parameters that follow a changed one follow it; a parameter that
         followed another and is given a value of its own stops following."""
-        converted: dict[str, object] = {}
-        for key, raw in overrides.items():
-            declaration = self.declaration(key, "override")
-            try:
-                converted[key] = declaration.convert(raw)
-            except CircuitError as err:
-                raise CircuitError(f"override {key}: {err.message}") from None
-            if isinstance(converted[key], Ref):
-                raise CircuitError(f"override {key}: a reference cannot be set by an override; "
-                                   "give a value")
+        converted = self.convert_overrides(overrides)
         fluid_values = dict(self.fluid.values)
         fluid_values.update({k.rpartition(".")[2]: v for k, v in converted.items()
                              if k.rpartition(".")[0] == "fluid" and k not in self.parameters})
