@@ -136,7 +136,7 @@ class ISO4113(Fluid):
 
     def nu(self, p: ca.SX) -> ca.SX:
         n1, n2, n3 = self._of_temperature()["nu"]
-        return (n1 + n2 * ca.fmax(p / _BAR, 1e-3) ** n3) * _MM2_S
+        return (n1 + n2 * _power(ca.fmax(p / _BAR, 1e-3), n3)) * _MM2_S
 
     def p_v(self) -> ca.SX:
         return self.sym["vapour_pressure"]
@@ -159,7 +159,13 @@ def _fit(k: list, p):
     """The form of D17 and D18 [kg/m^3, MPa] at p [Pa] (CasADi SX or DM), held below 0.001 bar."""
     k1, k2, k3, k4 = k
     pb = ca.fmax(p / _BAR, 1e-3)
-    return k1 + (1 - ca.exp(-pb / k2)) * k3 * pb**k4
+    return k1 + (1 - ca.exp(-pb / k2)) * k3 * _power(pb, k4)
+
+
+def _power(base, exponent):
+    """base^exponent for base > 0 as exp(exponent ln base): a flow path's density and viscosity
+    at its upstream pressure share the logarithm, and an exp costs a third of a pow()."""
+    return ca.exp(exponent * ca.log(base))
 
 
 def _temperature_parts(T: ca.SX) -> dict:

@@ -11,6 +11,7 @@ import casadi as ca
 
 from injnet.core.component import Component
 from injnet.core.declarations import Parameter, State, Unknown, Variable
+from injnet.core.equations import fourth_root
 from injnet.core.errors import CircuitError
 from injnet.core.ports import Flange, HydraulicPort
 
@@ -68,7 +69,7 @@ class FlowPath(Component):
         s.dp = s.a.p - s.b.p
         p_up = ca.fmax(s.a.p, s.b.p)
         rho, nu = s.fluid.rho(p_up), s.fluid.nu(p_up)
-        root = (s.dp**2 + 1e-12) ** 0.25  # sqrt|dp|, kept > 0 for a finite derivative at 0
+        root = fourth_root(s.dp**2 + 1e-12)  # sqrt|dp|, kept > 0 for a finite derivative at 0
         s.lam = d_h / nu * ca.sqrt(2 / rho) * root
         return rho, nu, root
 
@@ -224,7 +225,7 @@ class CavitatingOrifice(FlowPath):
         # odd and increasing in U so that its one root is the positive one; f is the larger of
         # 64/Re and 0.316 Re^-0.25 (D6)
         u = s.U
-        friction = ca.fmax(64 * nu / s.d, 0.316 * (s.d / nu) ** -0.25 * ca.fabs(u) ** 0.75) * s.l / s.d
+        friction = ca.fmax(64 * nu / s.d, 0.316 * fourth_root(nu / s.d) * ca.fabs(u) ** 0.75) * s.l / s.d
         # (over the ideal head, + 1 m^2/s^2 to stay finite at rest: a scaling only)
         s.residual(((k_inlet + 1) * u * ca.fabs(u) + friction * u - ideal_velocity**2)
                    / (ideal_velocity**2 + 1.0))

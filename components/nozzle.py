@@ -9,6 +9,7 @@ import casadi as ca
 
 from injnet.core.component import Component
 from injnet.core.declarations import Parameter, State, Variable
+from injnet.core.equations import fourth_root
 from injnet.core.errors import CircuitError
 from injnet.core.ports import Flange, HydraulicPort
 
@@ -147,7 +148,7 @@ class NozzleHoles(FlowPath):
             a = 64 * nu * s.l / (velocity * s.d**2)
             laminar = 2 / (a + ca.sqrt(a**2 + 4 / (mu**2 + 1e-12)))
             reynolds = ca.fabs(mu) * velocity * s.d / nu
-            turbulent = 1 / ca.sqrt(1 / (mu**2 + 1e-12) + 0.316 * (reynolds + 1e-9) ** -0.25 * s.l / s.d)
+            turbulent = 1 / ca.sqrt(1 / (mu**2 + 1e-12) + 0.316 / fourth_root(reynolds + 1e-9) * s.l / s.d)
             mu = ca.fmin(laminar, turbulent)
         if s.r is not None:
             mu = choked(mu, vena_contracta(s.r / s.d), ca.fmax(s.a.p, s.b.p), s.fluid.p_v(), s.dp)

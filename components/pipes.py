@@ -8,6 +8,7 @@ import casadi as ca
 
 from injnet.core.component import Component
 from injnet.core.declarations import Parameter, State, Unknown, Variable
+from injnet.core.equations import fourth_root
 from injnet.core.errors import CircuitError
 from injnet.core.ports import HydraulicPort
 
@@ -22,7 +23,7 @@ def wall_friction(mdot: ca.SX, rho: ca.SX, nu: ca.SX, d: float | ca.SX, area: ca
     u = mdot / (rho * area)
     laminar = 32 * nu * mdot / d**2
     reynolds = ca.fabs(u) * d / nu
-    turbulent = 0.316 * (reynolds + 1e-12) ** -0.25 * rho * u * ca.fabs(u) * area / (2 * d)
+    turbulent = 0.316 / fourth_root(reynolds + 1e-12) * rho * u * ca.fabs(u) * area / (2 * d)
     # ">=": at rest (both 0) the laminar branch holds, so the friction keeps its slope there
     return ca.if_else(ca.fabs(laminar) >= ca.fabs(turbulent), laminar, turbulent)
 

@@ -164,6 +164,7 @@ class _Builder:
         self.conflicts: list[str] = []
         self.rates: list[tuple[ca.SX, ca.SX, str]] = []
         self.marks: dict[str, list[tuple[str, ...]]] = {"body": [], "fluid_mass": []}
+        self.declared_unknowns: set[str] = set()  # a component's own Unknowns
 
     # --- Sink (components) and NodeAssembly (domains) ------------------------------------
     def define(self, symbol: ca.SX, expr: ca.SX, origin: str) -> None:
@@ -279,6 +280,8 @@ class _Builder:
                 if isinstance(decl, State):
                     self.adopt_state(sym, ca.SX(start), decl.nominal, decl.unit)
                 else:
+                    if key in comp.unknowns:
+                        self.declared_unknowns.add(sym.name())
                     self.nominal[sym.name()] = decl.nominal
                     self.z_start[sym.name()] = ca.SX(start)
                     self.outputs.append((sym.name(), sym, decl.unit))
@@ -360,6 +363,7 @@ class _Builder:
         if missing:
             raise CircuitError(f"no derivative given for the state{'s' if len(missing) > 1 else ''} "
                                f"{', '.join(missing)}")
+        self._solve_linear(state_names)
         resolved, looped = self._resolve_with_rates(state_names)
         residuals = list(self.residuals) + [(d.symbol - d.expr, d.origin) for d in looped]
         defined_syms = [self.definitions[k].symbol for k in resolved]
@@ -432,6 +436,40 @@ class _Builder:
             mechanical=[(index[a], index[b]) for a, b in self.marks["body"] if a in index],
             storage=[index[a] for (a,) in self.marks["fluid_mass"] if a in index],
             eliminated=reduction.notes)
+
+    def _solve_linear(self, state_names: set[str]) -> None:
+        """Turn every residual that holds an unknown with a constant coefficient, c z + r = 0
+        with r free of z (a driver's voltage, a Kirchhoff sum of currents), into the
+        definition z = -r / c, the other definitions substituted first. Such a variable is a
+        function of the others: solved for explicitly it is neither a Newton unknown nor under
+        the integrator's error control, where its error would be the others' magnified (a
+        regulator's voltage is its current's error times its gain). A component's own
+        Unknowns stay unknowns: its author chose to solve for them (a cell's pressure, which
+        from its mass alone would carry the mass's error times E/p). A definition that closes
+        a loop is kept as a residual by ``_resolve_definitions``."""
+        known = (state_names | self.declared_unknowns | {s.name() for s in self.params}
+                 | {self.t.name(), self.segment_time.name()})
+        changed = True
+        while changed:
+            changed = False
+            resolved, _ = _resolve_definitions(self.definitions)
+            symbols = [self.definitions[k].symbol for k in resolved]
+            values = [resolved[k] for k in resolved]
+            kept = []
+            for expr, origin in self.residuals:
+                full = ca.substitute(expr, _vec(symbols), _vec(values)) if symbols else expr
+                for symbol in ca.symvar(full):
+                    if symbol.name() in known or symbol.name() in self.definitions:
+                        continue
+                    coefficient = ca.jacobian(full, symbol)
+                    if coefficient.is_constant() and float(coefficient) != 0:
+                        rest = ca.substitute(full, symbol, ca.SX(0))
+                        self.define(symbol, -rest / float(coefficient), origin)
+                        changed = True
+                        break
+                else:
+                    kept.append((expr, origin))
+            self.residuals = kept
 
     def _resolve_with_rates(self, state_names: set[str]) -> tuple[dict[str, ca.SX],
                                                                     list[_Definition]]:

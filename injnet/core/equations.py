@@ -70,6 +70,12 @@ def as_sx(value: Any) -> ca.SX:
     return ca.densify(ca.SX(value))
 
 
+def fourth_root(x: ca.SX) -> ca.SX:
+    """x^(1/4) as two square roots: a hardware instruction each, a tenth of the cost of the
+    pow() that x ** 0.25 becomes in the residual (Blasius' Re^-0.25 in every flow path)."""
+    return ca.sqrt(ca.sqrt(x))
+
+
 def piecewise_linear(x: ca.SX, table: Table, select: ca.SX | None = None) -> ca.SX:
     """The table's value at ``x``: linear between its rows, held constant outside.
 

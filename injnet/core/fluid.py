@@ -100,12 +100,16 @@ class Fluid:
 
     def storage_residual(self, mass: ca.SX, volume: ca.SX, p: ca.SX) -> ca.SX:
         """The state equation of a volume as a pressure-like residual,
-        E(p) ln(m / (V rho(p))) ~ p(m, V) - p, so that its derivative in p is about -1."""
+        E_1bar ln(m / (V rho(p))) ~ (p(m, V) - p) E_1bar / E(p), so that its derivative in p
+        is of the order of -1 (E_1bar: the bulk modulus at 1 bar)."""
         # a Newton iterate may try a negative volume or mass: the floors keep the logarithm
         # defined. Plain maxima (one instruction each): no state of a run comes near them, and
         # a smooth floor took 18 instructions, more than the rest of a pipe cell's equation
         ratio = ca.fmax(mass, _MASS_FLOOR) / ca.fmax(volume, _VOLUME_FLOOR)
-        return self.E(p) * (ca.log(ratio) - self.log_rho_storage(p))
+        # the factor only scales the row (the root is the state equation's, whatever it is);
+        # E at a fixed pressure depends on the parameters alone and is worked out once per
+        # run, where E(p) would cost an exp and a pow in every volume at every residual
+        return self.E(ca.SX(1e5)) * (ca.log(ratio) - self.log_rho_storage(p))
 
     def p_from_rho(self, rho: ca.SX) -> ca.SX | None:
         """Pressure from density when the state equation inverts in closed form, else None."""

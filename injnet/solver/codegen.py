@@ -13,14 +13,16 @@ The results are the same bits as in CasADi's virtual machine: the C code does th
 operations in the same order, and fused multiply-adds, which would round differently, are
 switched off (``-ffp-contract=off``).
 
-Optimisation levels (``LEVELS``), measured with gcc 12 on this project's models: -O1 makes the
+Optimisation levels (``levels``), measured with gcc 12 on this project's models: -O1 makes the
 solenoid injector's residual 1.4x faster than -O0 (-O2 adds nothing), but gcc's dominator
 optimisations and jump threading grow superlinearly on CasADi's long straight-line code
 (every input read is a branch): the residual of a 400-cell pipe took 119 s at -O1 and takes
-13 s without those two passes, evaluating as fast. The Jacobian, evaluated ~13x less often than
-the residual, and the output map, evaluated once per output point, stay at -O0, where gcc's
-time grows linearly (the Jacobian at -O1 would add 6 s to the injector's compile to save a few
-hundredths of a second an event).
+13 s without those two passes, evaluating as fast. The Jacobian, evaluated ~10x less often than
+the residual, is 2.4x faster at that -O1 (the injector's: 37 -> 15 us, a tenth of an event's
+time) and costs 2.8 s of gcc instead of 1.0 s; gcc's time at -O1 still grows faster than the
+code (a 400-cell pipe's Jacobian: 25 s against 8 s at -O0), so models whose residual exceeds
+``JACOBIAN_O1_MAX`` instructions keep their Jacobian at -O0. The output map, evaluated once
+per output point, stays at -O0, where gcc's time grows linearly.
 
 No compiler (``CC`` names none, and there is no ``cc``, ``gcc`` or ``clang``), a failed compile,
 or compilation switched off (``compiled=False``, ``INJNET_COMPILE=0``, the CLI's ``--no-compile``):
@@ -46,9 +48,9 @@ from . import cache
 log = logging.getLogger("injnet")
 
 FORMAT = "2"  # bumped when the layout of the libraries changes
-#: optimisation of each unit; see the module docstring for the measurements behind them
-LEVELS = {"residual": ["-O1", "-fno-tree-dominator-opts", "-fno-thread-jumps"],
-          "jacobian": ["-O0"], "outputs": ["-O0"]}
+_O1 = ["-O1", "-fno-tree-dominator-opts", "-fno-thread-jumps"]
+#: residuals up to this size have their Jacobian compiled at -O1 (the module docstring says why)
+JACOBIAN_O1_MAX = 10000
 FLAGS = ["-fPIC", "-ffp-contract=off", "-fno-math-errno"]
 #: below this many residual instructions the virtual machine is within a few percent of
 #: machine code (the integrator's own work dominates) and a compile does not pay
@@ -85,11 +87,19 @@ def wanted(compiled: bool | None, instructions: int) -> bool:
     return setting in ("1", "true", "yes", "on") or instructions >= MIN_INSTRUCTIONS
 
 
+def levels(residual_instructions: int) -> dict[str, list[str]]:
+    """The optimisation flags of each unit for a residual of this size (module docstring)."""
+    small = residual_instructions <= JACOBIAN_O1_MAX
+    return {"residual": _O1, "jacobian": _O1 if small else ["-O0"], "outputs": ["-O0"]}
+
+
 def load(names: dict[str, str], make: Callable[[], dict[str, list[ca.Function]]],
-         identity: list[str | bytes], label: str) -> dict[str, ca.Function] | None:
+         identity: list[str | bytes], label: str, flags: dict[str, list[str]]
+         ) -> dict[str, ca.Function] | None:
     """The Functions ``names`` ({"residual": "dae", ...}: unit and Function name) as externals
     from the cached library, compiled from ``make()`` (the Functions of each unit, built only
-    when the library is not there yet); None, with one line on the log, when that fails.
+    when the library is not there yet) with each unit's optimisation ``flags`` (``levels``);
+    None, with one line on the log, when that fails.
 
     ``identity`` is what the key hashes besides the CasADi version and the compiler: the
     serialized Functions (cheaper than the generated C, and as exact).
@@ -100,7 +110,7 @@ def load(names: dict[str, str], make: Callable[[], dict[str, list[ca.Function]]]
         return None
     stat = os.stat(command[0])
     name = cache.key(FORMAT, ca.__version__, platform.machine(), " ".join(command),
-                     f"{stat.st_size}:{stat.st_mtime_ns}", " ".join(FLAGS), repr(sorted(LEVELS.items())),
+                     f"{stat.st_size}:{stat.st_mtime_ns}", " ".join(FLAGS), repr(sorted(flags.items())),
                      *identity)
     path = cache.library(name)
     try:
@@ -109,7 +119,7 @@ def load(names: dict[str, str], make: Callable[[], dict[str, list[ca.Function]]]
                 if work is not None:
                     started = time.perf_counter()
                     log.info("compiling %s to C (once; kept in %s) ...", label, cache.cache_dir())
-                    cache.install(_build(command, make(), work), name)
+                    cache.install(_build(command, make(), flags, work), name)
                     log.info("compiled %s in %.1f s", label, time.perf_counter() - started)
         return {unit: ca.external(function, str(path)) for unit, function in names.items()}
     except _CompileFailed as err:
@@ -126,7 +136,8 @@ def _first_line(err: Exception) -> str:
     return text.splitlines()[0] if text else type(err).__name__
 
 
-def _build(command: list[str], units: dict[str, list[ca.Function]], work: Path) -> Path:
+def _build(command: list[str], units: dict[str, list[ca.Function]],
+           flags: dict[str, list[str]], work: Path) -> Path:
     """Generate one C file per unit, compile them side by side, link; the library's path."""
     jobs = []
     for unit, functions in units.items():
@@ -136,7 +147,7 @@ def _build(command: list[str], units: dict[str, list[ca.Function]], work: Path) 
             generator.add(function)
         generator.generate(str(work) + os.sep)
         jobs.append(subprocess.Popen(
-            [*command, *LEVELS[unit], *FLAGS, "-c", f"{source}.c", "-o", f"{source}.o"],
+            [*command, *flags[unit], *FLAGS, "-c", f"{source}.c", "-o", f"{source}.o"],
             cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))
     failures = []
     for job in jobs:

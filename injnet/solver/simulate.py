@@ -65,9 +65,10 @@ class Simulator:
         self.model = m = model
         self.dae = dae = ScaledDae(model)
         built = None
-        if codegen.wanted(compiled, dae.residual_code.n_instructions()):
+        size = dae.residual_code.n_instructions()
+        if codegen.wanted(compiled, size):
             built = codegen.load({"residual": "dae", "jacobian": "jacF", "outputs": "y"},
-                                 dae.machine_code, dae.identity(), m.name)
+                                 dae.machine_code, dae.identity(), m.name, codegen.levels(size))
         self.compiled = built is not None
         if built is not None:
             self._jacobian, self._outputs, self._oracle = (
