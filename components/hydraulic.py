@@ -11,7 +11,7 @@ import casadi as ca
 
 from injnet.core.component import Component
 from injnet.core.declarations import Parameter, State, Unknown, Variable
-from injnet.core.equations import fourth_root
+from injnet.core.equations import fourth_root, smooth_max
 from injnet.core.errors import CircuitError
 from injnet.core.ports import Flange, HydraulicPort
 
@@ -39,6 +39,22 @@ class Chamber(Component):
         s.store(s.port, volume=s.volume, p0=s.p0)
         s.p = s.port.p
         s.m = s.fluid.rho_storage(s.port.p) * s.volume
+
+
+#: relative rounding of D6's corner (``friction_over_laminar``)
+FRICTION_ROUNDING = 0.05
+
+
+def friction_over_laminar(reynolds: ca.SX) -> ca.SX:
+    """D6's friction factor over its laminar branch: max(64/Re, 0.316 Re^-0.25) / (64/Re) =
+    max(1, 0.316/64 Re^0.75), with the corner at Re ~ 1190, where the two laws are equal,
+    rounded (``smooth_max``: 5 % above both there, exact in either regime). D6's max is itself
+    an idealisation of a transition that spreads over Re ~ 2000-4000; the corner made the flow
+    law of every hole and pipe cell kink each time its flow passed Re ~ 1190, and each kink
+    restarted the integrator (after an injection, the lines ring through it for milliseconds).
+    Exactly 1 at rest, so the laminar slope holds through zero flow."""
+    turbulent = 0.316 / 64 * ca.sqrt(reynolds + 1e-12) * fourth_root(reynolds + 1e-12)
+    return smooth_max(1, turbulent, FRICTION_ROUNDING)
 
 
 def _signed_sqrt(dp: ca.SX, dp_lin: ca.SX) -> ca.SX:
@@ -225,7 +241,7 @@ class CavitatingOrifice(FlowPath):
         # odd and increasing in U so that its one root is the positive one; f is the larger of
         # 64/Re and 0.316 Re^-0.25 (D6)
         u = s.U
-        friction = ca.fmax(64 * nu / s.d, 0.316 * fourth_root(nu / s.d) * ca.fabs(u) ** 0.75) * s.l / s.d
+        friction = 64 * nu / s.d * friction_over_laminar(ca.fabs(u) * s.d / nu) * s.l / s.d
         # (over the ideal head, + 1 m^2/s^2 to stay finite at rest: a scaling only)
         s.residual(((k_inlet + 1) * u * ca.fabs(u) + friction * u - ideal_velocity**2)
                    / (ideal_velocity**2 + 1.0))

@@ -8,24 +8,23 @@ import casadi as ca
 
 from injnet.core.component import Component
 from injnet.core.declarations import Parameter, State, Unknown, Variable
-from injnet.core.equations import fourth_root
 from injnet.core.errors import CircuitError
 from injnet.core.ports import HydraulicPort
+
+from .hydraulic import friction_over_laminar
 
 
 def wall_friction(mdot: ca.SX, rho: ca.SX, nu: ca.SX, d: float | ca.SX, area: ca.SX) -> ca.SX:
     """Steady wall friction per unit length, as a force on the mass flow [N/m = kg/(s^2)]:
     A 4 tau_w / d with the friction factor f = max(64/Re, 0.316 Re^-0.25) (D6).
 
-    Laminar: 32 nu mdot / d^2; Blasius: f rho u|u| A / (2 d). The larger one holds, which is
-    D6's max written on the forces (finite at Re = 0, continuous at the crossover Re ~ 1190).
+    Laminar: 32 nu mdot / d^2; Blasius: f rho u|u| A / (2 d). The laminar force times D6's
+    factor over its laminar branch (``friction_over_laminar``, its corner at Re ~ 1190
+    rounded): finite at Re = 0, where the laminar slope holds.
     """
     u = mdot / (rho * area)
     laminar = 32 * nu * mdot / d**2
-    reynolds = ca.fabs(u) * d / nu
-    turbulent = 0.316 / fourth_root(reynolds + 1e-12) * rho * u * ca.fabs(u) * area / (2 * d)
-    # ">=": at rest (both 0) the laminar branch holds, so the friction keeps its slope there
-    return ca.if_else(ca.fabs(laminar) >= ca.fabs(turbulent), laminar, turbulent)
+    return laminar * friction_over_laminar(ca.fabs(u) * d / nu)
 
 
 class Pipe(Component):

@@ -29,6 +29,7 @@ it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -74,6 +75,18 @@ def fourth_root(x: ca.SX) -> ca.SX:
     """x^(1/4) as two square roots: a hardware instruction each, a tenth of the cost of the
     pow() that x ** 0.25 becomes in the residual (Blasius' Re^-0.25 in every flow path)."""
     return ca.sqrt(ca.sqrt(x))
+
+
+def smooth_max(a: ca.SX, b: ca.SX, delta: float) -> ca.SX:
+    """max(a, b) of two quantities >= 0, rounded where they are within about delta of each
+    other (relative): exact when either is 0, (1 + delta) a where a = b, and with no corner, so
+    that an integrator passing from one law to the other does not have to restart its order."""
+    return (a + b + ca.sqrt((a - b)**2 + delta**2 * (a + b)**2)) / (1 + math.sqrt(1 + delta**2))
+
+
+def smooth_min(a: ca.SX, b: ca.SX, delta: float) -> ca.SX:
+    """min(a, b) of two quantities > 0, rounded as ``smooth_max`` rounds the max: a b over it."""
+    return a * b / smooth_max(a, b, delta)
 
 
 def piecewise_linear(x: ca.SX, table: Table, select: ca.SX | None = None) -> ca.SX:
