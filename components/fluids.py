@@ -7,7 +7,6 @@ Pressure p [Pa] in, SI properties out. Each model's density and bulk modulus agr
 from __future__ import annotations
 
 import functools
-import math
 
 import casadi as ca
 import numpy as np
@@ -96,11 +95,11 @@ class ISO4113(Fluid):
     Fits valid 0.1–200 MPa and 10–120 degC; below 0.001 bar the fits are held at that value.
     ``E`` is the liquid's D18 throughout (held below 0.1 bar). The storage law holds E above
     400 MPa and, below the fit's range, lets a volume cavitate (``_cavitation``): from 1 bar to
-    0.1 bar its bulk modulus falls from the liquid's to E_cav = 10 bar along a sin^2 ramp and
+    0.1 bar its bulk modulus falls from the liquid's to E_cav = 10 bar along a smooth ramp and
     stays at E_cav below, so an expanding volume holds near 0.1 bar (vapour and released gas)
     instead of going into tension; a pseudo-cavitation law, not a two-phase model. ln rho_s
     is C2 (up to a jump of 2e-20 Pa^-2 in its curvature at 0.1 bar, where the liquid's E is
-    held) and |dE/dp| stays below pi/2 E_liquid / 0.9 bar, so that a volume passing into
+    held) and |dE/dp| stays below 2 E_liquid / 0.9 bar, so that a volume passing into
     cavitation (an injector's sac while the needle lifts inside its seat) bends its pressure
     history over ~0.2 us (at the sac's ~200 1/s of expansion), which the step-size controller
     follows; the 2 kPa band at 0.1 bar this replaces bent it within 10 ns.
@@ -200,10 +199,14 @@ def _law_dx_dp(p):
 def _cavitation_constants(e_liquid: ca.SX) -> dict:
     """The numbers of ``_cavitation``, from the liquid's bulk modulus at 1 bar."""
     width = _CAVITATION[1] - _CAVITATION[0]
-    scale = 2 * width / (math.pi * ca.sqrt(_E_CAVITY * e_liquid))
-    return {"kappa": ca.sqrt(e_liquid / _E_CAVITY), "scale": scale,
-            "offset": math.pi / 2 * scale - width / e_liquid,
-            "per_theta": 2 * width / (math.pi * e_liquid), "extra": 1 / _E_CAVITY - 1 / e_liquid}
+    total, root = e_liquid + _E_CAVITY, ca.sqrt(e_liquid * _E_CAVITY)
+    share = (e_liquid - _E_CAVITY) / total
+    c = {"per_t": width * (1 / e_liquid - 2 / total), "per_log": width * share / total,
+         "per_atan": -width * share**2 / root, "a": total / root, "b": -_E_CAVITY / root}
+    # zero at 1 bar (t = 1), where the denominator D(1) is the liquid's E
+    c["offset"] = -(c["per_t"] + c["per_log"] * ca.log(e_liquid)
+                    + c["per_atan"] * ca.atan(c["a"] + c["b"]))
+    return c | {"e_liquid": e_liquid, "extra": 1 / _E_CAVITY - 1 / e_liquid}
 
 
 def _cavitation(p: ca.SX, c: dict) -> ca.SX:
@@ -211,20 +214,23 @@ def _cavitation(p: ca.SX, c: dict) -> ca.SX:
     int_p^{1 bar} beta dp', 0 from 1 bar up.
 
     beta = 1/E_b - 1/E_liquid is the compressibility added to the liquid's, with
-    E_b = E_cav + (E_liquid - E_cav) sin^2(theta), theta = pi/2 (p - 0.1 bar)/(0.9 bar), in
-    the band 0.1–1 bar (E_liquid at 1 bar; E_b = E_cav below, where the storage law continues
-    with the slope ``extra`` added): a volume that keeps expanding fills with vapour and
-    released gas, and the tiny bulk modulus holds its pressure near 0.1 bar instead of letting
-    the liquid go into tension. sin^2 is flat at both ends, so beta and its slope are
-    continuous, and dE_b/dp stays below pi/2 E_liquid/0.9 bar. In the band,
-    int dtheta/(E_cav + (E_liquid - E_cav) sin^2 theta) = atan(kappa tan theta)/sqrt(E_cav
-    E_liquid), kappa = sqrt(E_liquid/E_cav), written with atan2 to reach theta = pi/2; the
-    integral of 1/E_liquid, linear in theta, is folded into ``offset`` and ``per_theta``.
+    E_b = E_cav + (E_liquid - E_cav) S(t), S(t) = t^2 / (t^2 + (1 - t)^2), t = (p - 0.1 bar)/
+    (0.9 bar), in the band 0.1–1 bar (E_liquid at 1 bar; E_b = E_cav below, where the storage
+    law continues with the slope ``extra`` added): a volume that keeps expanding fills with
+    vapour and released gas, and the tiny bulk modulus holds its pressure near 0.1 bar instead
+    of letting the liquid go into tension. S is flat at both ends, so beta and its slope are
+    continuous, and dE_b/dp stays below 2 E_liquid/0.9 bar (at t = 1/2). S is rational so
+    that the integral is too: with D(t) = E_liquid t^2 + E_cav (1 - t)^2 and
+    Sigma = E_liquid + E_cav, int dt (t^2 + (1 - t)^2)/D = 2t/Sigma + (E_liquid - E_cav)/Sigma
+    (-ln D / Sigma + (E_liquid - E_cav)/Sigma atan((Sigma t - E_cav)/sqrt(E_liquid E_cav))
+    / sqrt(E_liquid E_cav)): a logarithm and an arctangent, where a sin^2 ramp needs a sine, a
+    cosine and an atan2 in every volume at every residual.
     """
     bottom, top = _CAVITATION
-    theta = math.pi / 2 * (ca.fmin(p, top) - bottom) / (top - bottom)
-    turned = ca.atan2(c["kappa"] * ca.sin(theta), ca.cos(theta))
-    return c["offset"] - c["scale"] * turned + c["per_theta"] * theta
+    t = (ca.fmin(p, top) - bottom) * (1 / (top - bottom))
+    d = c["e_liquid"] * t**2 + _E_CAVITY * (1 - t) ** 2
+    return (c["offset"] + c["per_t"] * t + c["per_log"] * ca.log(d)
+            + c["per_atan"] * ca.atan(c["a"] * t + c["b"]))
 
 
 @functools.cache

@@ -143,10 +143,11 @@ E_CAV = 1e6  # [Pa] the cavitating volume's bulk modulus, as the docstring state
 def bulk_modulus_cavitating(p: np.ndarray, t_c: float) -> np.ndarray:
     """The storage law's bulk modulus below 1 bar as ISO4113's docstring states it: the liquid's
     compressibility (E held below 0.1 bar) plus that of the cavity, E_b - E_liquid(1 bar), with
-    E_b = E_cav + (E_liquid(1 bar) - E_cav) sin^2(pi/2 (p - 0.1 bar)/0.9 bar), E_cav below."""
+    E_b = E_cav + (E_liquid(1 bar) - E_cav) t^2/(t^2 + (1 - t)^2), t = (p - 0.1 bar)/0.9 bar,
+    E_cav below."""
     e_top = bulk_modulus(np.array([1e5]), t_c)[0]
-    theta = np.pi / 2 * np.clip((p - 1e4) / 9e4, 0, 1)
-    e_b = E_CAV + (e_top - E_CAV) * np.sin(theta) ** 2
+    t = np.clip((p - 1e4) / 9e4, 0, 1)
+    e_b = E_CAV + (e_top - E_CAV) * t**2 / (t**2 + (1 - t) ** 2)
     return 1 / (1 / bulk_modulus(np.maximum(p, 1e4), t_c) + 1 / e_b - 1 / e_top)
 
 
@@ -171,7 +172,7 @@ def test_cavitating_volume_follows_the_stated_bulk_modulus_below_1_bar():
 def test_storage_law_is_c2_and_its_bulk_modulus_changes_gently_through_cavitation():
     """Value, slope and curvature of ln rho_s are continuous where the cavitation ramp begins
     and ends (the old 2 kPa band held the liquid's part at 0.1 bar: a kink of 0.15 % in the
-    slope), |dE/dp| stays within pi/2 E(1 bar)/0.9 bar, and the law rises with p everywhere."""
+    slope), |dE/dp| stays within 2 E(1 bar)/0.9 bar, and the law rises with p everywhere."""
     fluid = make_fluid("iso4113")
     T, p = ca.SX.sym("T"), ca.SX.sym("p")
     fluid.bind({"temperature": T, "vapour_pressure": ca.SX(2e3)})
@@ -190,7 +191,7 @@ def test_storage_law_is_c2_and_its_bulk_modulus_changes_gently_through_cavitatio
             assert above[1] == pytest.approx(below[1], rel=1e-6)
             assert abs(above[2] - below[2]) < 1e-4 * scale
         e_top = bulk_modulus(np.array([1e5]), t_c)[0]
-        assert np.abs(de_dp).max() < 1.01 * np.pi / 2 * e_top / 9e4
+        assert np.abs(de_dp).max() < 1.01 * 2 * e_top / 9e4
         wide = np.concatenate([np.linspace(-2e5, 1e6, 5000), np.geomspace(1e6, 1e9, 2000)])
         rising = np.array(f.map(wide.size)(wide.reshape(1, -1), t_c + 273.15)[1]).ravel()
         assert np.all(rising > 0)
