@@ -54,7 +54,7 @@ def test_mass_balance_over_an_event(main_event):
 
 
 def test_a_looser_tolerance_gives_the_same_event(injector, main_event):
-    """rtol 1e-5 instead of the file's 1e-7 (segments that fail are retried tighter): the
+    """rtol 1e-5 instead of the file's 3e-7 (segments that fail are retried tighter): the
     injected volume agrees within 1 % and mass still balances."""
     loose = injnet.simulate(injector, rtol=1e-5)
     s = summarize(injector, loose)

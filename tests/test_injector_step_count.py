@@ -4,7 +4,11 @@ While the needle lifts inside its seat, the sac expands and passes into cavitati
 2 kPa cavitation band its pressure history bent within ~10 ns; IDAS, knocked down to
 nanosecond steps there, now and then stayed at them until the control valve reached its stop,
 and a 1 % change of rtol moved the event between ~10.4k and 13.6k–17.5k steps. The ISO 4113
-storage law now cavitates along a C2 ramp over 1 bar -> 0.1 bar.
+storage law now cavitates along a C2 ramp over 1 bar -> 0.1 bar. A second cliff lay at the
+same instants: as the armature's gap saturated, the driver's regulated voltage (an algebraic
+unknown, the current's error times the gain) failed IDAS's error test at every step; the
+compiler now solves such linear residuals explicitly, and the voltage is no longer tested.
+Checked at the model file's own rtol, and no segment may need a retry.
 """
 
 import pytest
@@ -16,9 +20,11 @@ from tests.conftest import MODELS
 def test_a_1_percent_change_of_rtol_keeps_the_step_count_and_the_injection():
     injnet.api._COMPILED.clear()  # compiled from the file's own values, whatever ran before
     circuit = injnet.load_circuit(MODELS / "solenoid_injector.yaml")
-    runs = {rtol: injnet.simulate(circuit, rtol=rtol) for rtol in (1e-7, 1.01e-7, 0.99e-7)}
+    own = circuit.settings["rtol"]
+    runs = {rtol: injnet.simulate(circuit, rtol=rtol) for rtol in (own, 1.01 * own, 0.99 * own)}
     steps = {rtol: r.stats["nsteps"] for rtol, r in runs.items()}
     injected = {rtol: r["inj.nozzle.holes.m"][-1] for rtol, r in runs.items()}
-    for rtol in (1.01e-7, 0.99e-7):
-        assert steps[rtol] == pytest.approx(steps[1e-7], rel=0.2), steps
-        assert injected[rtol] == pytest.approx(injected[1e-7], rel=1e-4)
+    for rtol in (1.01 * own, 0.99 * own):
+        assert steps[rtol] == pytest.approx(steps[own], rel=0.2), steps
+        assert runs[rtol].stats["retries"] == 0
+        assert injected[rtol] == pytest.approx(injected[own], rel=1e-4)

@@ -449,27 +449,26 @@ class _Builder:
         a loop is kept as a residual by ``_resolve_definitions``."""
         known = (state_names | self.declared_unknowns | {s.name() for s in self.params}
                  | {self.t.name(), self.segment_time.name()})
-        changed = True
-        while changed:
-            changed = False
-            resolved, _ = _resolve_definitions(self.definitions)
-            symbols = [self.definitions[k].symbol for k in resolved]
-            values = [resolved[k] for k in resolved]
-            kept = []
-            for expr, origin in self.residuals:
-                full = ca.substitute(expr, _vec(symbols), _vec(values)) if symbols else expr
-                for symbol in ca.symvar(full):
-                    if symbol.name() in known or symbol.name() in self.definitions:
-                        continue
-                    coefficient = ca.jacobian(full, symbol)
-                    if coefficient.is_constant() and float(coefficient) != 0:
-                        rest = ca.substitute(full, symbol, ca.SX(0))
-                        self.define(symbol, -rest / float(coefficient), origin)
-                        changed = True
-                        break
-                else:
-                    kept.append((expr, origin))
-            self.residuals = kept
+        if not self.residuals:
+            return
+        resolved, _ = _resolve_definitions(self.definitions)
+        exprs = [e for e, _ in self.residuals]
+        if resolved:  # one pass: a residual that becomes linear only later stays a residual
+            exprs = ca.substitute(exprs, [self.definitions[k].symbol for k in resolved],
+                                  list(resolved.values()))
+        kept = []
+        for full, (expr, origin) in zip(exprs, self.residuals):
+            for symbol in ca.symvar(full):
+                if symbol.name() in known or symbol.name() in self.definitions:
+                    continue
+                coefficient = ca.jacobian(full, symbol)
+                if coefficient.is_constant() and float(coefficient) != 0:
+                    rest = ca.substitute(full, symbol, ca.SX(0))
+                    self.define(symbol, -rest / float(coefficient), origin)
+                    break
+            else:
+                kept.append((expr, origin))
+        self.residuals = kept
 
     def _resolve_with_rates(self, state_names: set[str]) -> tuple[dict[str, ca.SX],
                                                                     list[_Definition]]:
