@@ -101,8 +101,9 @@ class ISO4113(Fluid):
     is C2 (up to a jump of 2e-20 Pa^-2 in its curvature at 0.1 bar, where the liquid's E is
     held) and |dE/dp| stays below 2 E_liquid / 0.9 bar, so that a volume passing into
     cavitation (an injector's sac while the needle lifts inside its seat) bends its pressure
-    history over ~0.2 us (at the sac's ~200 1/s of expansion), which the step-size controller
-    follows; the 2 kPa band at 0.1 bar this replaces bent it within 10 ns.
+    history over a fraction of a microsecond (~0.2 us for the sin^2 ramp of E this rational
+    one replaced, whose slope peaked 27 % lower), which the step-size controller follows; the
+    2 kPa band at 0.1 bar before both bent it within 10 ns.
     The vapour pressure is not in the paper: 2 kPa at 40 degC is assumed, the order of
     magnitude of light mineral oils and diesel fuel (a few hundred Pa to a few kPa).
     """

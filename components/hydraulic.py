@@ -48,11 +48,12 @@ FRICTION_ROUNDING = 0.05
 def friction_over_laminar(reynolds: ca.SX) -> ca.SX:
     """D6's friction factor over its laminar branch: max(64/Re, 0.316 Re^-0.25) / (64/Re) =
     max(1, 0.316/64 Re^0.75), with the corner at Re ~ 1190, where the two laws are equal,
-    rounded (``smooth_max``: 5 % above both there, exact in either regime). D6's max is itself
+    rounded (``smooth_max``): 4.9 % above D6 there, falling off as ~0.2 % times the smaller
+    law over the larger (+0.24 % at Re 500 and +0.47 % at 2000, +0.03 % at 2e4). D6's max is itself
     an idealisation of a transition that spreads over Re ~ 2000-4000; the corner made the flow
     law of every hole and pipe cell kink each time its flow passed Re ~ 1190, and each kink
     restarted the integrator (after an injection, the lines ring through it for milliseconds).
-    Exactly 1 at rest, so the laminar slope holds through zero flow."""
+    1 at rest (to 1e-14), so the laminar slope holds through zero flow."""
     turbulent = 0.316 / 64 * ca.sqrt(reynolds + 1e-12) * fourth_root(reynolds + 1e-12)
     return smooth_max(1, turbulent, FRICTION_ROUNDING)
 
@@ -194,7 +195,8 @@ def choked(mu: ca.SX, mu_vc: ca.SX, p_up: ca.SX, p_v: ca.SX, dp: ca.SX) -> ca.SX
 class CavitatingOrifice(FlowPath):
     """Orifice with inlet loss, wall friction and cavitation (D5–D9, Von Kuensberg Sarre).
 
-    Non-cavitating: 1/mu^2 = K_I + f l/d + 1 (D5), f = max(64/Re, 0.316 Re^-0.25) (D6) with
+    Non-cavitating: 1/mu^2 = K_I + f l/d + 1 (D5), f = max(64/Re, 0.316 Re^-0.25) (D6, its
+    corner rounded: ``friction_over_laminar``) with
     Re = U d/nu of the mean hole velocity U = mu sqrt(2|dp|/rho). D5 is solved for U in its
     energy form U_i^2 = (K_I + 1) U^2 + f (l/d) U^2 (U_i the ideal velocity sqrt(2|dp|/rho)),
     which stays regular as the flow vanishes (laminar there: U proportional to dp);
@@ -239,7 +241,7 @@ class CavitatingOrifice(FlowPath):
         ideal_velocity = ca.sqrt(2 / rho) * root
         # D5 with D6 in its energy form, ideal head = inlet + kinetic + wall friction, written
         # odd and increasing in U so that its one root is the positive one; f is the larger of
-        # 64/Re and 0.316 Re^-0.25 (D6)
+        # 64/Re and 0.316 Re^-0.25 (D6), rounded at the crossover
         u = s.U
         friction = 64 * nu / s.d * friction_over_laminar(ca.fabs(u) * s.d / nu) * s.l / s.d
         # (over the ideal head, + 1 m^2/s^2 to stay finite at rest: a scaling only)

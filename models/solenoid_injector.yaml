@@ -93,5 +93,6 @@ connections:
 # rtol 3e-7, from benchmarks/bench_injector_tolerance.py (deviations from an rtol 1e-10 run,
 # over each trace's peak): from 1e-7 to 5e-7 every trace deviates alike (rate 1.9e-3, needle
 # 3.9e-5, control volume 6.5e-5, inlet 2.5e-5) and the volume is 75.096 mm3 (the reference
-# 75.101); 1e-8 is needed to get closer (rate 2.7e-5), at 1.6 times the cost of 3e-7
+# 75.101): a plateau, so 3e-7 is as close as 1e-7, no closer; 1e-8 is needed to leave it
+# (rate 2.7e-5), at 1.6 times the cost of 3e-7
 simulation: {t_end: 3.5 ms, dt: 2 us, rtol: 3e-7, initialize: static}

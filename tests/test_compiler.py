@@ -1,11 +1,15 @@
 """The compiler: alias elimination, merged storage, structural errors that name culprits,
 late-bound parameters, sign conventions at nodes."""
 
+import casadi as ca
 import numpy as np
 import pytest
 
 import injnet
+from injnet.core.component import Component
+from injnet.core.declarations import Parameter
 from injnet.core.errors import CircuitError, StructureError
+from injnet.core.ports import Pin
 from tests.conftest import CONSTANT_FLUID, MODELS, circuit
 
 
@@ -166,3 +170,46 @@ def test_a_reference_follows_its_target_when_the_target_is_overridden():
 def test_bad_references_are_named(ref, fragment):
     with pytest.raises(CircuitError, match=fragment):
         injnet.compile_circuit(circuit(REFERENCED.replace('"@rail.p"', f'"{ref}"')))
+
+
+# --- residuals solved explicitly (``_solve_linear``) ------------------------------------------
+class _Drop(Component):
+    """Test component: a diode-like drop written as a residual affine in the potentials but
+    not in the current: G (V_p - V_n) - 0.7 G sign(i) - i = 0, i.e. V = 0.7 sign(i) + i / G.
+
+    Parameters: G [S]. Ports: p, n (electrical).
+    """
+
+    type_name = "_test_drop"
+    p = Pin("p")
+    n = Pin("n")
+    G = Parameter("S", "conductance", default=0.5)
+
+    def equations(self, s):
+        s.n.i = -s.p.i
+        s.residual(s.G * (s.p.V - s.n.V) - 0.7 * s.G * ca.sign(s.p.i) - s.p.i)
+
+
+def test_a_regulated_voltage_is_solved_explicitly_and_kept_out_of_the_unknowns():
+    """The driver's u = clip(K (i_ref - i)) is a residual with the coil's potential at
+    coefficient 1: the potential becomes a definition, not an algebraic unknown."""
+    model = injnet.compile_circuit(injnet.load_circuit(MODELS / "solenoid_injector.yaml"))
+    assert "node[inj.valve.coil.p].V" not in model.z_names
+    assert "inj.valve.coil.u" in model.y_names  # the coil voltage is still a result column
+
+
+def test_a_current_inside_a_sign_is_not_solved_as_if_it_were_linear():
+    """Two such drops in parallel on a 2 A source: each carries 1 A, so the source sees
+    -(0.7 + 1 A / 0.5 S) = -2.7 V. (The current has a derivative of -1 there, constant; solved
+    from it, the sign(i) term would be lost and the answer -2.0 V.)"""
+    res = injnet.simulate(circuit("""
+    components:
+      src: {type: current_source, I: 2 A}
+      d1:  {type: _test_drop, G: 0.5}
+      d2:  {type: _test_drop, G: 0.5}
+      gnd: {type: ground}
+    connections:
+      - [src.n, d1.p, d2.p]
+      - [d1.n, d2.n, src.p, gnd.pin]
+    """), t_end=1e-3, dt=1e-4)
+    assert res["src.u"][-1] == pytest.approx(-2.7, rel=1e-9)

@@ -138,6 +138,40 @@ def _resolve_definitions(definitions: dict[str, _Definition]) -> tuple[dict[str,
     return resolved, looped
 
 
+_LINEAR_OPS = {ca.OP_ADD, ca.OP_SUB, ca.OP_NEG, ca.OP_TWICE, ca.OP_MUL, ca.OP_DIV}
+
+
+def _affine(expr: ca.SX, symbol: ca.SX) -> bool:
+    """Whether the scalar ``expr`` is affine in ``symbol`` by construction: every path from
+    the symbol to the root passes only sums, differences, negations, and products with (or
+    quotients by) factors free of it. A constant derivative alone does not say so: CasADi
+    gives sign(z), floor(z) and the conditions of if_else a zero derivative."""
+    target = symbol.element_hash()
+    depends: dict[int, bool] = {}
+    stack = [(expr, False)]
+    while stack:
+        node, expanded = stack.pop()
+        key = node.element_hash()
+        if key in depends:
+            continue
+        if node.is_leaf():
+            depends[key] = key == target
+            continue
+        args = [node.dep(k) for k in range(node.n_dep())]
+        if not expanded:
+            stack.append((node, True))
+            stack.extend((a, False) for a in args if a.element_hash() not in depends)
+            continue
+        inside = [depends[a.element_hash()] for a in args]
+        if any(inside):
+            op = node.op()
+            if op not in _LINEAR_OPS or (op == ca.OP_MUL and all(inside)) or (
+                    op == ca.OP_DIV and inside[1]):
+                return False
+        depends[key] = any(inside)
+    return True
+
+
 class _Builder:
     """One compile: the sink of every component's equations and the assembly context of every
     node (``injnet.core.equations.Sink``, ``injnet.core.domains.NodeAssembly``)."""
@@ -438,17 +472,19 @@ class _Builder:
             eliminated=reduction.notes)
 
     def _solve_linear(self, state_names: set[str]) -> None:
-        """Turn every residual that holds an unknown with a constant coefficient, c z + r = 0
-        with r free of z (a driver's voltage, a Kirchhoff sum of currents), into the
+        """Turn every residual that is affine in an unknown with a constant coefficient,
+        c z + r = 0 with r free of z (a driver's voltage, a stack's charge balance), into the
         definition z = -r / c, the other definitions substituted first. Such a variable is a
         function of the others: solved for explicitly it is neither a Newton unknown nor under
         the integrator's error control, where its error would be the others' magnified (a
         regulator's voltage is its current's error times its gain). A component's own
         Unknowns stay unknowns: its author chose to solve for them (a cell's pressure, which
-        from its mass alone would carry the mass's error times E/p). A definition that closes
-        a loop is kept as a residual by ``_resolve_definitions``."""
+        from its mass alone would carry the mass's error times E/p); so do positions and
+        velocities that are rates of each other (``rates``: their pairing is resolved later). A
+        definition that closes a loop is kept as a residual by ``_resolve_definitions``."""
         known = (state_names | self.declared_unknowns | {s.name() for s in self.params}
-                 | {self.t.name(), self.segment_time.name()})
+                 | {self.t.name(), self.segment_time.name()}
+                 | {s.name() for v, x, _ in self.rates for s in (v, x)})
         if not self.residuals:
             return
         resolved, _ = _resolve_definitions(self.definitions)
@@ -462,7 +498,8 @@ class _Builder:
                 if symbol.name() in known or symbol.name() in self.definitions:
                     continue
                 coefficient = ca.jacobian(full, symbol)
-                if coefficient.is_constant() and float(coefficient) != 0:
+                if (coefficient.is_constant() and float(coefficient) != 0
+                        and _affine(full, symbol)):
                     rest = ca.substitute(full, symbol, ca.SX(0))
                     self.define(symbol, -rest / float(coefficient), origin)
                     break

@@ -79,14 +79,10 @@ def fourth_root(x: ca.SX) -> ca.SX:
 
 def smooth_max(a: ca.SX, b: ca.SX, delta: float) -> ca.SX:
     """max(a, b) of two quantities >= 0, rounded where they are within about delta of each
-    other (relative): exact when either is 0, (1 + delta) a where a = b, and with no corner, so
-    that an integrator passing from one law to the other does not have to restart its order."""
+    other (relative): exact when either is 0, 2 (1 + delta) / (1 + sqrt(1 + delta^2)) a where
+    a = b (1.049 a for delta = 0.05), and with no corner where a + b > 0, so that an integrator
+    passing from one law to the other does not have to restart its order."""
     return (a + b + ca.sqrt((a - b)**2 + delta**2 * (a + b)**2)) / (1 + math.sqrt(1 + delta**2))
-
-
-def smooth_min(a: ca.SX, b: ca.SX, delta: float) -> ca.SX:
-    """min(a, b) of two quantities > 0, rounded as ``smooth_max`` rounds the max: a b over it."""
-    return a * b / smooth_max(a, b, delta)
 
 
 def piecewise_linear(x: ca.SX, table: Table, select: ca.SX | None = None) -> ca.SX:

@@ -48,7 +48,7 @@ def test_choked_hole_matches_d9_at_a_hand_computed_point():
     mu9 = mu_vc * math.sqrt((30e6 - P_V) / dp)
     area = math.pi / 4 * 0.25e-3**2
     # D6's corner is rounded (components.hydraulic.friction_over_laminar): at this Re (~2e4)
-    # the friction is 0.02 % above D6's max, which moves mu by 1e-5
+    # the friction is 0.03 % above D6's max, which moves mu by 1e-5
     assert res["hole.mu_d5"][-1] == pytest.approx(mu, rel=3e-5)
     assert res["hole.mu"][-1] == pytest.approx(mu9, rel=1e-6)
     assert res["hole.mdot"][-1] == pytest.approx(mu9 * area * math.sqrt(2 * rho(30e6) * dp),
