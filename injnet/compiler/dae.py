@@ -15,6 +15,7 @@ segment sees one smooth piece of every input.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -498,8 +499,8 @@ class _Builder:
                 if symbol.name() in known or symbol.name() in self.definitions:
                     continue
                 coefficient = ca.jacobian(full, symbol)
-                if (coefficient.is_constant() and float(coefficient) != 0
-                        and _affine(full, symbol)):
+                if (coefficient.is_constant() and math.isfinite(float(coefficient))
+                        and float(coefficient) != 0 and _affine(full, symbol)):
                     rest = ca.substitute(full, symbol, ca.SX(0))
                     self.define(symbol, -rest / float(coefficient), origin)
                     break
