@@ -72,6 +72,10 @@ def one_error_line(capsys, code: int) -> str:
      "subcircuit file '' not found"),
     ("ports: {a: t.port}\ncomponents:\n  t: {type: 5 kN/m}\nconnections: []\n",
      "component 't': unknown component type '5 kN/m'"),
+    ("components: {t: {type: tank}}\nconnections:\nx: !!float inf\n  - [t.port, t.port]\n",
+     ":3: the value 'inf - [t.port, t.port]' cannot be read as !!float"),  # fuzz finding
+    ("components:\n  t: {type: tank, p: !!int 5 bar}\nconnections: []\n",
+     ":2: the value '5 bar' cannot be read as !!int"),
 ])
 def test_bad_yaml_is_one_located_line(text, fragment, tmp_path, capsys):
     path = tmp_path / "bad.yaml"

@@ -37,7 +37,19 @@ class Seq(list):
 
 
 class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # C parser where available
-    pass
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
+        # an explicit tag on a value it does not fit (``!!float inf-and-more``, ``!!int x``):
+        # PyYAML's constructors raise a bare ValueError or TypeError, with no line
+        try:
+            return super().construct_object(node, deep)
+        except (ValueError, TypeError, OverflowError) as err:
+            tag = node.tag.rsplit(":", 1)[-1]
+            text = node.value if isinstance(node.value, str) else ""
+            shown = f" {text[:40]!r}{'...' if len(text) > 40 else ''}" if text else ""
+            reason = " ".join(str(err).split())
+            said = "" if not reason or (text and text[:20] in reason) else f" ({reason[:80]})"
+            raise CircuitError(f"the value{shown} cannot be read as !!{tag}{said}",
+                               f"line {node.start_mark.line + 1}") from None
 
 
 def _mapping(loader: _Loader, node: yaml.MappingNode) -> Map:
