@@ -54,8 +54,8 @@ def friction_over_laminar(reynolds: ca.SX) -> ca.SX:
     law of every hole and pipe cell kink each time its flow passed Re ~ 1190, and each kink
     restarted the integrator (after an injection, the lines ring through it for milliseconds).
     1 at rest (to 1e-14), so the laminar slope holds through zero flow."""
-    turbulent = 0.316 / 64 * ca.sqrt(reynolds + 1e-12) * fourth_root(reynolds + 1e-12)
-    return smooth_max(1, turbulent, FRICTION_ROUNDING)
+    root = ca.sqrt(reynolds + 1e-12)
+    return smooth_max(1, 0.316 / 64 * root * ca.sqrt(root), FRICTION_ROUNDING)  # Re^0.75
 
 
 def _signed_sqrt(dp: ca.SX, dp_lin: ca.SX) -> ca.SX:

@@ -52,8 +52,9 @@ _O1 = ["-O1", "-fno-tree-dominator-opts", "-fno-thread-jumps"]
 #: residuals up to this size have their Jacobian compiled at -O1 (the module docstring says why)
 JACOBIAN_O1_MAX = 10000
 FLAGS = ["-fPIC", "-ffp-contract=off", "-fno-math-errno"]
-#: below this many residual instructions the virtual machine is within a few percent of
-#: machine code (the integrator's own work dominates) and a compile does not pay
+#: below this many residual instructions a compile (about a second of gcc, once) does not pay
+#: for the few runs a small circuit usually gets, although each run is slower in the virtual
+#: machine (the peer circuit of benchmarks/bench_peer_circuit.py: 5.4 against 3.4 ms)
 MIN_INSTRUCTIONS = 1000
 COMPILE_TIMEOUT = 1800.0  # [s]
 
