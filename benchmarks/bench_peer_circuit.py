@@ -11,7 +11,9 @@ and called again, as injnet reuses its integrators.
 Prints the median of interleaved runs (A B A B ...) in one process, after a first run of each
 (integrators built; compile excluded, cached): injnet as it runs by default, injnet in CasADi's
 virtual machine (``compiled=False``), injnet compiled (``compiled=True``), and the hand-written
-floor, with the ratio of each to the floor (target <= 1.1) and the steps taken.
+floor, with the ratio of each to the floor (target <= 1.1) and the steps taken. The default
+says which it ran: a circuit this small starts in the VM and takes the compiled library once
+there is one (here the one ``compiled=True`` built; see ``codegen.DEFERRED_BUDGET``).
 
 Run: python benchmarks/bench_peer_circuit.py
 """

@@ -156,3 +156,24 @@ def test_the_injector_compiled_runs_as_in_the_virtual_machine(private_cache):
     injector = injnet.load_circuit(MODELS / "solenoid_injector.yaml")
     runs = [injnet.compile(injector, compiled=mode).simulate(t_end=0.8e-3) for mode in (True, False)]
     assert runs[0].stats["compiled"] == 1 and same(*runs)
+
+
+def test_a_small_circuit_is_compiled_once_its_runs_add_up(private_cache, monkeypatch, caplog):
+    # by default a small circuit starts in the VM; its runs' time counts against the budget
+    # (here the first run spends it), then it is compiled and runs the same bits from machine
+    # code; another compile of the same circuit takes that library from its first run
+    from injnet.solver import codegen
+
+    caplog.set_level(logging.INFO, logger="injnet")
+    monkeypatch.delenv("INJNET_COMPILE", raising=False)
+    monkeypatch.setattr(codegen, "DEFERRED_BUDGET", 1e-9)
+    runs = injnet.compile(circuit(ACTUATOR))
+    first, second = (runs.simulate(t_end=1e-3, dt=1e-5) for _ in range(2))
+    assert first.stats["compiled"] == 0 and second.stats["compiled"] == 1
+    assert same(first, second) and len(cache.entries()) == 1
+    assert sum("compiling" in r.message for r in caplog.records) == 1
+    assert injnet.compile(circuit(ACTUATOR)).simulator.compiled
+    # switched off: never compiled, however long the runs take
+    monkeypatch.setenv("INJNET_COMPILE", "0")
+    off = injnet.compile(circuit(ACTUATOR.replace("10 g", "11 g")))
+    assert [off.simulate(t_end=1e-3, dt=1e-5).stats["compiled"] for _ in range(2)] == [0, 0]

@@ -30,7 +30,10 @@ simulation: {t_end: 0.1 ms}
 
 def one_error_line(capsys, code: int) -> str:
     err = capsys.readouterr().err
-    lines = err.strip().splitlines()
+    # the progress of a first compile (``compiling ... (once ...``, ``compiled ... in``) depends
+    # on what the cache holds, not on the input: it is not part of the error
+    lines = [line for line in err.strip().splitlines()
+             if not line.startswith(("compiling ", "compiled "))]
     assert code != 0 and len(lines) == 1, err
     assert lines[0].startswith("error: ") and "Traceback" not in err
     return lines[0]

@@ -22,7 +22,8 @@ the residual, is 2.4x faster at that -O1 (the injector's: 37 -> 15 us, a tenth o
 time) and costs 2.8 s of gcc instead of 1.0 s; gcc's time at -O1 still grows faster than the
 code (a 400-cell pipe's Jacobian: 25 s against 8 s at -O0), so models whose residual exceeds
 ``JACOBIAN_O1_MAX`` instructions keep their Jacobian at -O0. The output map, evaluated once
-per output point, stays at -O0, where gcc's time grows linearly.
+per output point, follows the same rule (the peer circuit's 501 points: 0.50 ms at -O0, 0.35
+ms at -O1, a seventh of its run).
 
 No compiler (``CC`` names none, and there is no ``cc``, ``gcc`` or ``clang``), a failed compile,
 or compilation switched off (``compiled=False``, ``INJNET_COMPILE=0``, the CLI's ``--no-compile``):
@@ -52,10 +53,12 @@ _O1 = ["-O1", "-fno-tree-dominator-opts", "-fno-thread-jumps"]
 #: residuals up to this size have their Jacobian compiled at -O1 (the module docstring says why)
 JACOBIAN_O1_MAX = 10000
 FLAGS = ["-fPIC", "-ffp-contract=off", "-fno-math-errno"]
-#: below this many residual instructions a compile (about a second of gcc, once) does not pay
-#: for the few runs a small circuit usually gets, although each run is slower in the virtual
-#: machine (the peer circuit of benchmarks/bench_peer_circuit.py: 5.4 against 3.4 ms)
+#: below this many residual instructions a circuit starts in the virtual machine (its runs
+#: take milliseconds there, its compile about 0.2 s of gcc), and is compiled once its runs have
+#: taken ``DEFERRED_BUDGET`` seconds (a sweep, a study; ``Simulator``): a circuit run a few
+#: times never waits for gcc, one run many times spends at most about twice the least it could
 MIN_INSTRUCTIONS = 1000
+DEFERRED_BUDGET = 0.3  # [s] of runs in the VM, about a small circuit's compile
 COMPILE_TIMEOUT = 1800.0  # [s]
 
 
@@ -77,59 +80,87 @@ def compiler() -> list[str] | None:
     return None
 
 
-def wanted(compiled: bool | None, instructions: int) -> bool:
-    """Whether to compile: ``compiled`` if given, else ``INJNET_COMPILE`` (0 or 1), else when
-    the residual is large enough to pay (``MIN_INSTRUCTIONS`` instructions)."""
-    if compiled is not None:
-        return compiled
+def _setting() -> bool | None:
+    """``INJNET_COMPILE``: True (1, true, yes, on), False (0, false, no, off) or None."""
     setting = os.environ.get("INJNET_COMPILE", "").strip().lower()
     if setting in ("0", "false", "no", "off"):
         return False
-    return setting in ("1", "true", "yes", "on") or instructions >= MIN_INSTRUCTIONS
+    return True if setting in ("1", "true", "yes", "on") else None
+
+
+def wanted(compiled: bool | None, instructions: int) -> bool:
+    """Whether to compile now: ``compiled`` if given, else ``INJNET_COMPILE`` (0 or 1), else
+    when the residual is large enough to pay at once (``MIN_INSTRUCTIONS`` instructions)."""
+    if compiled is not None:
+        return compiled
+    setting = _setting()
+    return setting if setting is not None else instructions >= MIN_INSTRUCTIONS
+
+
+def deferred(compiled: bool | None) -> bool:
+    """Whether a circuit that starts in the VM may be compiled later, as its runs add up
+    (``DEFERRED_BUDGET``): unless ``compiled`` or ``INJNET_COMPILE`` decides."""
+    return compiled is None and _setting() is None
 
 
 def levels(residual_instructions: int) -> dict[str, list[str]]:
     """The optimisation flags of each unit for a residual of this size (module docstring)."""
-    small = residual_instructions <= JACOBIAN_O1_MAX
-    return {"residual": _O1, "jacobian": _O1 if small else ["-O0"], "outputs": ["-O0"]}
+    later = _O1 if residual_instructions <= JACOBIAN_O1_MAX else ["-O0"]
+    return {"residual": _O1, "jacobian": later, "outputs": later}
 
 
-def load(names: dict[str, str], make: Callable[[], dict[str, list[ca.Function]]],
-         identity: list[str | bytes], label: str, flags: dict[str, list[str]]
-         ) -> dict[str, ca.Function] | None:
-    """The Functions ``names`` ({"residual": "dae", ...}: unit and Function name) as externals
-    from the cached library, compiled from ``make()`` (the Functions of each unit, built only
-    when the library is not there yet) with each unit's optimisation ``flags`` (``levels``);
-    None, with one line on the log, when that fails.
+class Library:
+    """The compiled library of one model: its key in the ``cache`` and its Functions.
 
     ``identity`` is what the key hashes besides the CasADi version and the compiler: the
-    serialized Functions (cheaper than the generated C, and as exact).
+    serialized Functions (cheaper than the generated C, and as exact); ``flags`` each unit's
+    optimisation flags (``levels``); ``label`` names the model on the log.
     """
-    command = compiler()
-    if command is None:
-        log.info("no C compiler found (set CC): %s runs in CasADi's virtual machine", label)
+
+    def __init__(self, identity: list[str | bytes], flags: dict[str, list[str]], label: str
+                 ) -> None:
+        self.flags, self.label = flags, label
+        self.command = compiler()
+        self.name = self.path = None
+        if self.command is not None:
+            stat = os.stat(self.command[0])
+            self.name = cache.key(FORMAT, ca.__version__, platform.machine(),
+                                  " ".join(self.command), f"{stat.st_size}:{stat.st_mtime_ns}",
+                                  " ".join(FLAGS), repr(sorted(flags.items())), *identity)
+            self.path = cache.library(self.name)
+
+    def ready(self) -> bool:
+        """Whether the library is there (compiled before, by this process or another)."""
+        return self.path is not None and self.path.exists()
+
+    def load(self, names: dict[str, str], make: Callable[[], dict[str, list[ca.Function]]]
+             ) -> dict[str, ca.Function] | None:
+        """The Functions ``names`` ({"residual": "dae", ...}: unit and Function name) as
+        externals from the library, compiled first from ``make()`` (the Functions of each
+        unit, built only when the library is not there yet); None, with one line on the log,
+        when that fails."""
+        label = self.label
+        if self.command is None or self.name is None or self.path is None:
+            log.info("no C compiler found (set CC): %s runs in CasADi's virtual machine", label)
+            return None
+        try:
+            if not self.path.exists():
+                with cache.building(self.name) as work:
+                    if work is not None:
+                        started = time.perf_counter()
+                        log.info("compiling %s to C (once; kept in %s) ...", label,
+                                 cache.cache_dir())
+                        cache.install(_build(self.command, make(), self.flags, work), self.name)
+                        log.info("compiled %s in %.1f s", label, time.perf_counter() - started)
+            return {unit: ca.external(function, str(self.path))
+                    for unit, function in names.items()}
+        except _CompileFailed as err:
+            log.warning("compiling %s failed (%s): it runs in CasADi's virtual machine", label,
+                        _first_line(err))
+        except (OSError, RuntimeError, TimeoutError) as err:  # an unwritable cache, a bad library
+            log.warning("the compiled %s cannot be used (%s): it runs in CasADi's virtual "
+                        "machine", label, _first_line(err))
         return None
-    stat = os.stat(command[0])
-    name = cache.key(FORMAT, ca.__version__, platform.machine(), " ".join(command),
-                     f"{stat.st_size}:{stat.st_mtime_ns}", " ".join(FLAGS), repr(sorted(flags.items())),
-                     *identity)
-    path = cache.library(name)
-    try:
-        if not path.exists():
-            with cache.building(name) as work:
-                if work is not None:
-                    started = time.perf_counter()
-                    log.info("compiling %s to C (once; kept in %s) ...", label, cache.cache_dir())
-                    cache.install(_build(command, make(), flags, work), name)
-                    log.info("compiled %s in %.1f s", label, time.perf_counter() - started)
-        return {unit: ca.external(function, str(path)) for unit, function in names.items()}
-    except _CompileFailed as err:
-        log.warning("compiling %s failed (%s): it runs in CasADi's virtual machine", label,
-                    _first_line(err))
-    except (OSError, RuntimeError, TimeoutError) as err:  # an unwritable cache, a bad library
-        log.warning("the compiled %s cannot be used (%s): it runs in CasADi's virtual machine",
-                    label, _first_line(err))
-    return None
 
 
 def _first_line(err: Exception) -> str:

@@ -31,15 +31,13 @@ def evaluate(F: ca.Function, inputs: Sequence[np.ndarray | float], wanted: Seque
     vector comes back as one row). A sparse output comes back as its nonzeros, in CasADi's
     order.
     """
+    sizes, shapes = _layout(F)
     buffer, call = F.buffer()
     args = [np.ascontiguousarray(value, dtype=float).reshape(-1) for value in inputs]
-    results = []
-    for i in wanted:
-        shape = F.size_out(i)[::-1] if F.sparsity_out(i).is_dense() else (F.nnz_out(i),)
-        results.append(np.zeros(shape))
+    results = [np.zeros(shapes[i]) for i in wanted]
     for i, value in enumerate(args):
-        if value.size != F.nnz_in(i):  # the buffer would read past the array
-            raise ValueError(f"{F.name()}: input {F.name_in(i)} takes {F.nnz_in(i)} numbers, "
+        if value.size != sizes[i]:  # the buffer would read past the array
+            raise ValueError(f"{F.name()}: input {F.name_in(i)} takes {sizes[i]} numbers, "
                              f"got {value.size}")
         if value.size:
             buffer.set_arg(i, memoryview(value))
@@ -51,6 +49,18 @@ def evaluate(F: ca.Function, inputs: Sequence[np.ndarray | float], wanted: Seque
     except RuntimeError as err:
         raise EvaluationFailed(str(err), _stats(buffer)) from None
     return results, _stats(buffer)
+
+
+def _layout(F: ca.Function) -> tuple[list[int], list[tuple[int, ...]]]:
+    """The numbers each input of ``F`` takes and the shape of each output as ``evaluate``
+    returns it; kept on ``F`` (asking CasADi costs more than a small Function's evaluation)."""
+    known = getattr(F, "_injnet_layout", None)
+    if known is None:
+        sizes = [F.nnz_in(i) for i in range(F.n_in())]
+        shapes = [F.size_out(i)[::-1] if F.sparsity_out(i).is_dense() else (F.nnz_out(i),)
+                  for i in range(F.n_out())]
+        known = F._injnet_layout = (sizes, shapes)
+    return known
 
 
 def _stats(buffer: ca.FunctionBuffer) -> dict:

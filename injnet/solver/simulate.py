@@ -39,7 +39,7 @@ _RELAX_RATE = 2e4  # [1/s] artificial damping of the static initialisation
 #: integrators kept per model (one per segment grid and tolerance; a sweep of a drive time
 #: makes new grids at every point, so the oldest are dropped)
 INTEGRATORS_KEPT = 64
-STARTS_KEPT = 64  # static starts kept per model, by parameter values
+STARTS_KEPT = 64  # starts (scales, static equilibrium) kept per model, by parameter values
 
 
 def _quiet(F: ca.Function, sink: io.StringIO, x0: np.ndarray, z0: np.ndarray, p: np.ndarray
@@ -57,29 +57,73 @@ class Simulator:
 
     ``compiled``: True builds the integrators from machine code (``codegen``), False from
     CasADi's virtual machine, None (default) decides by ``INJNET_COMPILE`` and the size of
-    the model (``codegen.wanted``). Both give the same numbers; ``self.compiled`` says which
-    one runs.
+    the model (``codegen.wanted``): a small model starts in the VM, or from its library when
+    one was compiled before, and is compiled once its runs in the VM have taken
+    ``codegen.DEFERRED_BUDGET`` (``_spent``). Both give the same numbers; ``self.compiled``
+    says which one runs.
     """
 
     def __init__(self, model: Model, compiled: bool | None = None) -> None:
-        self.model = m = model
-        self.dae = dae = ScaledDae(model)
+        self.model = model
+        self.dae = ScaledDae(model)
+        self._size = size = self.dae.residual_code.n_instructions()
+        self._cache: _Recent[tuple, ca.Function] = _Recent(INTEGRATORS_KEPT)
+        self._starts: _Recent[bytes, tuple[np.ndarray, np.ndarray]] = _Recent(STARTS_KEPT)
+        self._prepared: _Recent[bytes, _Prepared] = _Recent(STARTS_KEPT)
+        self._relax: ca.Function | None = None
+        #: seconds of runs in the VM left before a small circuit is compiled (None: never)
+        self._budget: float | None = None
+        self._library: codegen.Library | None = None
         built = None
-        size = dae.residual_code.n_instructions()
         if codegen.wanted(compiled, size):
-            built = codegen.load({"residual": "dae", "jacobian": "jacF", "outputs": "y"},
-                                 dae.machine_code, dae.identity(), m.name, codegen.levels(size))
+            built = self._machine_code()
+        elif codegen.deferred(compiled):
+            self._budget = codegen.DEFERRED_BUDGET
+            if self._library_of().ready():  # compiled before, by this or another process
+                built = self._machine_code()
+        self._use(built)
+
+    def _library_of(self) -> codegen.Library:
+        """The model's library in the cache (its key is worked out once)."""
+        if self._library is None:
+            dae = self.dae
+            self._library = codegen.Library(dae.identity(), codegen.levels(self._size),
+                                            self.model.name)
+        return self._library
+
+    def _machine_code(self) -> dict[str, ca.Function] | None:
+        """The model's compiled Functions, compiled first if they are not in the cache."""
+        return self._library_of().load({"residual": "dae", "jacobian": "jacF", "outputs": "y"},
+                                       self.dae.machine_code)
+
+    def _use(self, built: dict[str, ca.Function] | None) -> None:
+        """Run from the compiled library ``built``, or in the VM (None)."""
+        dae = self.dae
         self.compiled = built is not None
         if built is not None:
             self._jacobian, self._outputs, self._oracle = (
                 built["jacobian"], built["outputs"], built["residual"])
         else:
             self._jacobian, self._outputs = dae.jacobian, dae.outputs
-            self._oracle = _wrapped(dae.residual)
+            # an integrator derives its own Jacobian from an SX residual: at most a few ms for
+            # a small circuit, which is then spared the MX call around every evaluation (a
+            # fifth of the peer circuit's run); a large one shares ``jacobian`` through MX
+            self._oracle = dae.residual_code if self._size < codegen.MIN_INSTRUCTIONS \
+                else _wrapped(dae.residual)
         self._y_mapped: dict[int, ca.Function] = {}
-        self._cache: _Recent[tuple, ca.Function] = _Recent(INTEGRATORS_KEPT)
-        self._starts: _Recent[bytes, tuple[np.ndarray, np.ndarray]] = _Recent(STARTS_KEPT)
-        self._relax: ca.Function | None = None
+        self._cache = _Recent(INTEGRATORS_KEPT)
+
+    def _spent(self, seconds: float) -> None:
+        """Count a run's time in the VM; compile the model once the budget is spent, or take
+        its library as soon as another process has compiled it (a sweep's workers)."""
+        if self._budget is None:
+            return
+        self._budget -= seconds
+        if self._budget <= 0 or self._library_of().ready():
+            self._budget = None  # one attempt: a failed compile stays in the VM, said on the log
+            built = self._machine_code()
+            if built is not None:
+                self._use(built)
 
     def _integrator(self, t0: float, grid: np.ndarray, rtol: float, max_step: float
                     ) -> ca.Function:
@@ -105,16 +149,17 @@ class Simulator:
         """
         if not t_end > 0:
             raise SolverError(f"t_end must be > 0, got {t_end:g} s")
+        began, compiled = _time.perf_counter(), self.compiled
         m, dae = self.model, self.dae
         p = m.parameter_values(parameters)
         n = DEFAULT_POINTS if not dt else max(1, math.ceil(t_end / dt - 1e-9))
         grid = np.linspace(0.0, t_end, n + 1)
         corners = [b for b in m.breakpoint_times(p) if 0 < b < t_end]
         edges = [0.0, *corners, t_end]
-        x0, z0 = dae.start(p)
-        scales = dae.scales(p, x0, z0, self._jacobian)
+        ready = self._prepare(p)
+        scales = ready.scales
         xn, zn, _ = scales
-        x, z = x0 / xn, z0 / zn
+        x, z = ready.x, ready.z
         if initialize == "static":
             x, z = self._static_start(x, z, dae.pack(p, 0.0, scales))
         tol = 1e-9 * t_end
@@ -135,8 +180,7 @@ class Simulator:
             F = self._integrator(t0, seg, rtol, max_step)
             said = io.StringIO()
             t_seg = 0.5 * (t0 + t1)
-            q = dae.pack(p, t_seg, scales)
-            pp = dae.integrator_parameters(q)
+            q, pp = ready.segment(t_seg)
             try:
                 xf, zf, stats = _quiet(F, said, x, z, pp)
             except RuntimeError as err:
@@ -178,7 +222,7 @@ class Simulator:
         if N not in self._y_mapped:  # the parameters are one column shared by every point
             self._y_mapped[N] = self._outputs.map("y_map", "serial", N, [3], [])
         (rows,), _ = evaluate(self._y_mapped[N], [T, X if m.x.numel() else np.zeros((N, 0)), Z,
-                                                  dae.output_parameters(p),
+                                                  ready.output_parameters,
                                                   np.concatenate(segment_times)], [0])
         Y = np.ascontiguousarray(rows.T)
         finite = np.isfinite(Y)
@@ -192,9 +236,24 @@ class Simulator:
         units = dict(zip(m.y_names, m.y_units))
         final = dict(zip(m.x_names, X[-1].tolist()))
         final |= dict(zip(m.z_names, Z[-1].tolist()))
+        if not compiled:
+            self._spent(_time.perf_counter() - began)
         return Results(T, columns, units, stats={"wall_time": wall, **counts, "retries": retries,
-                                                 "compiled": float(self.compiled)},
+                                                 "compiled": float(compiled)},
                        final=final)
+
+    def _prepare(self, p: np.ndarray) -> _Prepared:
+        """What a run with parameter values ``p`` starts from (worked out once per values)."""
+        key = p.tobytes()
+        ready = self._prepared.get(key)
+        if ready is None:
+            dae = self.dae
+            x0, z0 = dae.start(p)
+            scales = dae.scales(p, x0, z0, self._jacobian)
+            ready = _Prepared(dae, p, scales, x0 / scales[0], z0 / scales[1],
+                              dae.output_parameters(p))
+            self._prepared.put(key, ready)
+        return ready
 
     def _static_start(self, x: np.ndarray, z: np.ndarray, q: np.ndarray
                       ) -> tuple[np.ndarray, np.ndarray]:
@@ -315,6 +374,28 @@ class Simulator:
                 f"{names[i]} = {x_last[i] * x_scale[i]:.4g} (d/dt {rate[i] * x_scale[i]:.3g})"
                 for i in order)
         return SolverError(f"IDAS failed at t = {t_fail:.6g} s ({reason}){culprits}")
+
+
+class _Prepared:
+    """The start of the runs with one set of parameter values: the scales, the scaled start
+    values, the output map's parameters and each segment's residual parameters (by ``t_seg``).
+    Its arrays are never written to: a run copies what it changes."""
+
+    def __init__(self, dae: ScaledDae, p: np.ndarray, scales: tuple[np.ndarray, ...],
+                 x: np.ndarray, z: np.ndarray, output_parameters: np.ndarray) -> None:
+        self.dae, self.p, self.scales = dae, p, scales
+        self.x, self.z, self.output_parameters = x, z, output_parameters
+        self._segments: _Recent[float, tuple[np.ndarray, np.ndarray]] = _Recent(INTEGRATORS_KEPT)
+
+    def segment(self, t_seg: float) -> tuple[np.ndarray, np.ndarray]:
+        """``q`` (``ScaledDae.pack``) of the segment whose middle is ``t_seg``, and the
+        residual's parameters made from it."""
+        found = self._segments.get(t_seg)
+        if found is None:
+            q = self.dae.pack(self.p, t_seg, self.scales)
+            found = (q, self.dae.integrator_parameters(q))
+            self._segments.put(t_seg, found)
+        return found
 
 
 def _wrapped(residual: ca.Function) -> ca.Function:
