@@ -120,3 +120,18 @@ def test_every_command_has_help(command):
     proc = subprocess.run([sys.executable, "-m", "injnet.cli.main", *command, "--help"],
                           capture_output=True, text=True)
     assert proc.returncode == 0 and "usage: injnet" in proc.stdout
+
+
+def test_a_value_given_without_a_unit_is_read_in_si_and_said_so(tmp_path, capsys):
+    # "--t-end 2" is 2 s, not 2 ms, and "rail.p=100" 100 Pa: SI, as everywhere, but said in a
+    # note once the run has succeeded (with a unit, or for a dimensionless value, nothing)
+    out = tmp_path / "r.csv"
+    assert main(["simulate", str(MODELS / "control_volume.yaml"), "--t-end", "0.0002",
+                 "--set", "rail.p=1e8", "--set", "z.cd=0.7", "--out", str(out)]) == 0
+    notes = [line for line in capsys.readouterr().err.splitlines() if "no unit given" in line]
+    assert len(notes) == 1
+    assert "--t-end 0.0002 is 0.0002 s" in notes[0] and "rail.p=1e8 is 1e+08 Pa" in notes[0]
+    assert "z.cd" not in notes[0]
+    assert main(["simulate", str(MODELS / "control_volume.yaml"), "--t-end", "0.2 ms",
+                 "--set", "rail.p=100 MPa", "--out", str(out)]) == 0
+    assert "no unit given" not in capsys.readouterr().err

@@ -33,13 +33,32 @@ def _parse_sets(items: Sequence[str]) -> dict[str, str]:
     return out
 
 
+#: values the command line gave without a unit, read in SI ("--t-end 2 is 2 s"): said in one
+#: note after a command that succeeds (a failure keeps its one error line)
+_SI_READINGS: list[str] = []
+
+
+def _read_as_si(given: str, value: str, si: object, unit: str) -> None:
+    """Remember ``value`` (as ``given`` on the command line) if it was a bare nonzero number
+    read in the SI unit ``unit``."""
+    try:
+        bare = float(value) != 0
+    except ValueError:
+        return  # it had a unit (or is not a number: the conversion said so)
+    if bare and unit not in ("", "1") and isinstance(si, float):
+        _SI_READINGS.append(f"{given} is {si:g} {unit}")
+
+
 def _fixed_overrides(circuit, items: Sequence[str] | None) -> dict[str, str]:
     """The --set overrides of a command that runs many points, checked (names and units)
     before any run starts."""
     from ..api import split_overrides
 
     fixed = _parse_sets(items or [])
-    split_overrides(circuit, fixed)
+    converted = split_overrides(circuit, fixed)
+    for key, value in fixed.items():
+        _read_as_si(f"{key}={value}", value, converted[key],
+                    circuit.declaration(key, "--set").unit)
     return fixed
 
 
@@ -65,6 +84,7 @@ def _option_time(flag: str, value: str | None, zero: bool = False) -> float | No
     if seconds < 0 or (seconds == 0 and not zero):
         raise InjnetError(f"{flag} {value}: must be {'>=' if zero else '>'} 0 s"
                           + (" (0: no limit)" if zero else ""))
+    _read_as_si(f"{flag} {value}", value, seconds, "s")
     return seconds
 
 
@@ -893,9 +913,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             # numerical warnings of a failing run come before its one error line otherwise
             warnings.simplefilter("ignore", RuntimeWarning)
             args = build_parser().parse_args(argv)
+            _SI_READINGS.clear()
             with _library_notes(args):
                 code = args.run(args)
         reader.flush()
+        if code == 0 and _SI_READINGS:
+            print(f"note: no unit given, read in SI: {'; '.join(_SI_READINGS)} (give a unit "
+                  "to mean another, e.g. '2 ms', '100 MPa')", file=sys.stderr)
         return code
     except InjnetError as err:
         print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
