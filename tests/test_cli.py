@@ -130,7 +130,7 @@ def test_a_value_given_without_a_unit_is_read_in_si_and_said_so(tmp_path, capsys
                  "--set", "rail.p=1e8", "--set", "z.cd=0.7", "--out", str(out)]) == 0
     notes = [line for line in capsys.readouterr().err.splitlines() if "no unit given" in line]
     assert len(notes) == 1
-    assert "--t-end 0.0002 is 0.0002 s" in notes[0] and "rail.p=1e8 is 1e+08 Pa" in notes[0]
+    assert "--t-end 0.0002 is in s" in notes[0] and "rail.p=1e8 is in Pa" in notes[0]
     assert "z.cd" not in notes[0]
     assert main(["simulate", str(MODELS / "control_volume.yaml"), "--t-end", "0.2 ms",
                  "--set", "rail.p=100 MPa", "--out", str(out)]) == 0

@@ -14,6 +14,7 @@ import io
 import logging
 import math
 import os
+import re
 import sys
 from collections.abc import Sequence
 
@@ -34,19 +35,16 @@ def _parse_sets(items: Sequence[str]) -> dict[str, str]:
 
 
 #: values the command line gave without a unit, read in SI ("--t-end 2 is 2 s"): said in one
-#: note after a command that succeeds (a failure keeps its one error line)
+#: note after a command that ran (a refused input keeps its one error line)
 _SI_READINGS: list[str] = []
+_BARE = re.compile(r"[-+0-9.eE,:\s]*[1-9][-+0-9.eE,:\s]*")  # numbers, not all zero, no unit
 
 
-def _read_as_si(given: str, value: str, si: object, unit: str) -> None:
-    """Remember ``value`` (as ``given`` on the command line) if it was a bare nonzero number
-    read in the SI unit ``unit``."""
-    try:
-        bare = float(value) != 0
-    except ValueError:
-        return  # it had a unit (or is not a number: the conversion said so)
-    if bare and unit not in ("", "1") and isinstance(si, float):
-        _SI_READINGS.append(f"{given} is {si:g} {unit}")
+def _read_as_si(given: str, text: str, unit: str) -> None:
+    """Remember ``text`` (written ``given`` on the command line) if it is bare numbers read
+    in the SI unit ``unit``."""
+    if unit not in ("", "1") and _BARE.fullmatch(text.strip()):
+        _SI_READINGS.append(f"{given} is in {unit}")
 
 
 def _fixed_overrides(circuit, items: Sequence[str] | None) -> dict[str, str]:
@@ -55,10 +53,9 @@ def _fixed_overrides(circuit, items: Sequence[str] | None) -> dict[str, str]:
     from ..api import split_overrides
 
     fixed = _parse_sets(items or [])
-    converted = split_overrides(circuit, fixed)
+    split_overrides(circuit, fixed)
     for key, value in fixed.items():
-        _read_as_si(f"{key}={value}", value, converted[key],
-                    circuit.declaration(key, "--set").unit)
+        _read_as_si(f"{key}={value}", value, circuit.declaration(key, "--set").unit)
     return fixed
 
 
@@ -84,7 +81,7 @@ def _option_time(flag: str, value: str | None, zero: bool = False) -> float | No
     if seconds < 0 or (seconds == 0 and not zero):
         raise InjnetError(f"{flag} {value}: must be {'>=' if zero else '>'} 0 s"
                           + (" (0: no limit)" if zero else ""))
-    _read_as_si(f"{flag} {value}", value, seconds, "s")
+    _read_as_si(f"{flag} {value}", value, "s")
     return seconds
 
 
@@ -242,6 +239,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             raise InjnetError(f"--param '{item}': write component.parameter=VALUES, e.g. "
                               "rail.p=80,100,140MPa or driver.ET=200:1500:100us")
         axes.append(parse_axis(circuit, key.strip(), text))
+        _read_as_si(f"{key.strip()}={text}", text, axes[-1].unit)
     if not axes:
         raise InjnetError("give at least one --param")
     fixed = _fixed_overrides(circuit, args.set)
@@ -917,7 +915,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             with _library_notes(args):
                 code = args.run(args)
         reader.flush()
-        if code == 0 and _SI_READINGS:
+        if _SI_READINGS:
             print(f"note: no unit given, read in SI: {'; '.join(_SI_READINGS)} (give a unit "
                   "to mean another, e.g. '2 ms', '100 MPa')", file=sys.stderr)
         return code
