@@ -173,7 +173,12 @@ def test_a_small_circuit_is_compiled_once_its_runs_add_up(private_cache, monkeyp
     assert same(first, second) and len(cache.entries()) == 1
     assert sum("compiling" in r.message for r in caplog.records) == 1
     assert injnet.compile(circuit(ACTUATOR)).simulator.compiled
-    # switched off: never compiled, however long the runs take
+    # switched off, before the object is made or after (a later --no-compile in the same
+    # process): never compiled, however long the runs take
+    other = ACTUATOR.replace("damper, c: 20", "damper, c: 19")
+    made_before = injnet.compile(circuit(other.replace("[[0 ms, 1 bar], [0.2 ms, 10 MPa]]",
+                                                       "10 MPa")))
     monkeypatch.setenv("INJNET_COMPILE", "0")
-    off = injnet.compile(circuit(ACTUATOR.replace("10 g", "11 g")))
-    assert [off.simulate(t_end=1e-3, dt=1e-5).stats["compiled"] for _ in range(2)] == [0, 0]
+    for off in (injnet.compile(circuit(other)), made_before):
+        assert [off.simulate(t_end=1e-3, dt=1e-5).stats["compiled"] for _ in range(2)] == [0, 0]
+    assert len(cache.entries()) == 1

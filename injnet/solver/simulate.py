@@ -77,10 +77,11 @@ class Simulator:
         built = None
         if codegen.wanted(compiled, size):
             built = self._machine_code()
-        elif codegen.deferred(compiled):
-            self._budget = codegen.DEFERRED_BUDGET
+        elif codegen.deferred(compiled) and self._library_of().command is not None:
             if self._library_of().ready():  # compiled before, by this or another process
-                built = self._machine_code()
+                built = self._machine_code()  # None, said on the log, if it does not load
+            else:
+                self._budget = codegen.DEFERRED_BUDGET
         self._use(built)
 
     def _library_of(self) -> codegen.Library:
@@ -116,8 +117,8 @@ class Simulator:
     def _spent(self, seconds: float) -> None:
         """Count a run's time in the VM; compile the model once the budget is spent, or take
         its library as soon as another process has compiled it (a sweep's workers)."""
-        if self._budget is None:
-            return
+        if self._budget is None or not codegen.deferred(None):  # INJNET_COMPILE set since
+            return  # (a later --no-compile in the same process): it decides
         self._budget -= seconds
         if self._budget <= 0 or self._library_of().ready():
             self._budget = None  # one attempt: a failed compile stays in the VM, said on the log
