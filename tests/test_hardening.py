@@ -167,6 +167,7 @@ def test_an_unreadable_file(tmp_path, capsys, monkeypatch):
 @pytest.mark.parametrize("args, fragment", [
     (["--rtol", "0"], "--rtol: rtol 0 is out of range"), (["--rtol", "nan"], "not a finite number"),
     (["--t-end", "0"], "--t-end 0: must be > 0 s"), (["--max-step=-1us"], "--max-step -1us"),
+    (["--t-end", "-1ms"], "--t-end -1ms: must be > 0 s"), (["--dt", "-.5 us"], "--dt -.5 us"),
     (["--set", "rail.q=1"], "--set rail.q: component 'rail' (pressure_source) has no parameter"),
     (["--rtol", "1e-14"], "out of range"), (["--rtol", "1"], "out of range"),
     (["--dt", "0s"], "must be > 0"), (["--t-end", "1e999s"], "not a finite number"),

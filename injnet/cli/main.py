@@ -896,6 +896,23 @@ def _terminated(signum, frame) -> None:
     raise KeyboardInterrupt  # SIGTERM ends a run as Ctrl-C does: workers ended, rows kept
 
 
+_NEGATIVE_QUANTITY = re.compile(r"-\.?[0-9].*[a-zA-Zµ°%]")  # "-1ms", "-.5 us"
+
+
+def _negative_values_joined(argv: list[str]) -> list[str]:
+    """``--t-end -1ms`` as ``--t-end=-1ms``: argparse takes a negative quantity for an option
+    (a bare negative number it reads as a value), and would refuse it as a missing value
+    instead of the range error the value deserves."""
+    out: list[str] = []
+    for word in argv:
+        if out and out[-1].startswith("--") and "=" not in out[-1] and \
+                _NEGATIVE_QUANTITY.fullmatch(word):
+            out[-1] = f"{out[-1]}={word}"
+        else:
+            out.append(word)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     import signal
     import warnings
@@ -910,7 +927,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             # numerical warnings of a failing run come before its one error line otherwise
             warnings.simplefilter("ignore", RuntimeWarning)
-            args = build_parser().parse_args(argv)
+            args = build_parser().parse_args(_negative_values_joined(
+                sys.argv[1:] if argv is None else list(argv)))
             _SI_READINGS.clear()
             with _library_notes(args):
                 code = args.run(args)
