@@ -67,7 +67,6 @@ class Simulator:
         self.model = model
         self.dae = ScaledDae(model)
         self._size = size = self.dae.residual_code.n_instructions()
-        self._cache: _Recent[tuple, ca.Function] = _Recent(INTEGRATORS_KEPT)
         self._starts: _Recent[bytes, tuple[np.ndarray, np.ndarray]] = _Recent(STARTS_KEPT)
         self._prepared: _Recent[bytes, _Prepared] = _Recent(STARTS_KEPT)
         self._relax: ca.Function | None = None
@@ -111,8 +110,9 @@ class Simulator:
             # fifth of the peer circuit's run); a large one shares ``jacobian`` through MX
             self._oracle = dae.residual_code if self._size < codegen.MIN_INSTRUCTIONS \
                 else _wrapped(dae.residual)
+        # integrators and output maps are built from what runs: anew after a switch
         self._y_mapped: dict[int, ca.Function] = {}
-        self._cache = _Recent(INTEGRATORS_KEPT)
+        self._cache: _Recent[tuple, ca.Function] = _Recent(INTEGRATORS_KEPT)
 
     def _spent(self, seconds: float) -> None:
         """Count a run's time in the VM; compile the model once the budget is spent, or take
