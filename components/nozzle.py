@@ -31,7 +31,10 @@ class NozzleHoles(FlowPath):
       below xi0, linear from mu_d(xi0) to mu_d(xi_M) above;
     - dwell (lift not moving, as at the upper stop): mu_h -> mu_s(xi) with time constant tau
       (D13);
-    - closing: mu_h stays at the value reached.
+    - closing: mu_h stays at the value reached;
+    - seated (xi <= 0): mu_h is reset to D10's value at zero clearance (0) with tau_track, so
+      that each opening starts anew on the transient curve (the history of D13 is that of
+      one lift); the reset takes over over the first xi_seated of clearance.
     A lift that stops part-way counts as a dwell too (D13 names only the maximum; a needle
     stops at its upper stop or, ballistic, only for an instant).
     The state mu_h follows d(mu_h)/dt = w_o (dmu_d/dxi dxi/dt + (mu_d - mu_h)/tau_track)
@@ -103,8 +106,9 @@ class NozzleHoles(FlowPath):
     mu_seated = Parameter("1", "coefficient of the holes while the needle is seated (the sac "
                           "and the cylinder exchange fluid through them); default 0, D10 as "
                           "written", min=0, max=1, optional=True)
-    xi_seated = Parameter("m", "clearance over which the seated coefficient gives way to the "
-                          "lift-history one", default=1e-6, min=0, exclusive_min=True)
+    xi_seated = Parameter("m", "clearance over which the seated coefficient (and the seated "
+                          "reset of mu_h) gives way to the lift-history one", default=1e-6,
+                          min=0, exclusive_min=True)
     xi = Variable("m", "needle–seat clearance", nominal=1e-4)
     xi_0 = Variable("m", "clearance where the transient curve turns linear, in use (D10, D12)",
                     nominal=1e-4)
@@ -146,8 +150,13 @@ class NozzleHoles(FlowPath):
         slope = ca.substitute(ca.jacobian(self.transient(s, probe, xi0, xi_m), probe), probe, xi)
         opening = _smoothstep(speed / s.v_eps)
         dwell = 1 - opening - _smoothstep(-speed / s.v_eps)
-        s.der.mu_h = (opening * (slope * speed + (s.mu_d - s.mu_h) / s.tau_track)
-                      + dwell * (s.mu_s(xi) - s.mu_h) / s.tau)
+        # seated, there is no lift history: the coefficient is reset to D10's at zero
+        # clearance, so that every opening starts on the transient curve and a seated needle
+        # that shakes in its seat (speeds of the order of v_eps) does not drift the state
+        seated = 1 - _smoothstep(xi / s.xi_seated)
+        s.der.mu_h = ((1 - seated) * (opening * (slope * speed + (s.mu_d - s.mu_h) / s.tau_track)
+                                      + dwell * (s.mu_s(xi) - s.mu_h) / s.tau)
+                      + seated * (s.mu_d - s.mu_h) / s.tau_track)
         area = s.n * math.pi / 4 * s.d**2
         rho, nu, root = self.upstream(s, s.d)
         mu = s.mu_h

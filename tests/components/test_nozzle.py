@@ -66,6 +66,38 @@ def test_closing_keeps_the_value_reached(cycle):
     assert cycle["holes.xi"][-1] == pytest.approx(0.1 * XIM)
 
 
+def test_a_seated_needle_resets_the_history_however_it_shakes():
+    """Seated (xi <= 0) there is no lift history: the coefficient returns to D10's value at zero
+    clearance, 0, within a few tau_track (1 us), and stays there while the needle rests in its
+    seat (which would count as a dwell, relaxing to the steady curve's 0.6) and while it shakes
+    there at 50 mm/s (50 times v_eps: opening and closing phases); the next opening starts again
+    on the transient curve."""
+    shake = ", ".join(f"[{0.6 + 0.01 * k} ms, {-1e-6 if k % 2 else -0.5e-6}]" for k in range(1, 21))
+    res = run(f"""
+    {CONSTANT_FLUID}
+    components:
+      sac:    {{type: pressure_source, p: 80 MPa}}
+      holes:  {{type: nozzle_holes, n: 7, d: 0.14 mm, xi0: {XI0}, mu_d0: {MU_D0}, xi_M: {XIM},
+               mu_dM: {MU_DM}, mu_s: {MU_S}, tau: {TAU}}}
+      cyl:    {{type: pressure_source, p: 5 MPa}}
+      needle: {{type: position_source,
+               x: [[0, 0], [0.2 ms, {XIM}], [0.3 ms, {XIM}], [0.45 ms, -1 um], [0.6 ms, -1 um],
+                   {shake}, [0.9 ms, {XIM}]]}}
+    connections:
+      - [sac.port, holes.a]
+      - [holes.b, cyl.port]
+      - [holes.flange, needle.flange]
+    """, t_end=0.9e-3, dt=1e-6, rtol=1e-8)
+    t, xi, mu = res.time, res["holes.xi"], res["holes.mu_h"]
+    assert mu[np.searchsorted(t, 0.3e-3)] > 0.7  # the history of the first lift
+    seated = (t > 0.47e-3) & (t < 0.8e-3)
+    assert np.all(xi[seated] <= 0)
+    assert np.max(np.abs(mu[seated])) < 1e-6
+    reopening = (t > 0.81e-3) & (t < 0.9e-3) & (xi < 0.9 * XI0) & (xi > 2e-6)
+    assert reopening.sum() > 10
+    assert np.allclose(mu[reopening], mu_d(xi[reopening]), atol=2e-3)
+
+
 def test_flow_uses_the_coefficient_in_use(cycle):
     area = 7 * math.pi / 4 * 0.14e-3**2
     rho = 830 * math.exp((80e6 - 1e5) / 1.5e9)
