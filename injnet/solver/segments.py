@@ -7,9 +7,12 @@ over the segment, ends included. The instants to report (an output grid, or meas
 times) are shared out among the segments: each is reported by the segment it falls in, an
 instant on a corner (within 1e-9 of the run) by the segment that ends there.
 
-A segment that fails is tried again at a tenth, then a hundredth of the tolerance: the
-corrector of a stiff, non-smooth system (contacts, valves closing) often passes then. One that
-ran out of steps fails at once: it would only take more.
+A segment that fails goes on from the last instant it reported before the failure
+(``piecewise``): the part up to there is integrated again, as it was, and the integration
+restarts there with a fresh step history, which is often all a stiff, non-smooth system
+(contacts, valves closing) needs. Where it fails again before its next instant, that stretch
+alone is tried at a tenth, then a hundredth of the tolerance, and the run's tolerance takes over
+after it. One that ran out of steps fails at once: it would only take more.
 """
 
 from __future__ import annotations
@@ -92,3 +95,74 @@ def with_retries(attempt: Callable[[float], R], rtol: float, first: bool = True
             failure = failure or err
     assert failure is not None
     raise failure
+
+
+class Failure(RuntimeError):
+    """An integration that stopped: the integrator's error ``cause``, the instant ``t`` it
+    stopped at (None when it did not say), why (``reason``, in the integrator's words) and
+    where the attempt started (``t0``, ``x``, ``z``), so that the failure can be told from
+    there."""
+
+    def __init__(self, cause: RuntimeError, t: float | None, t0: float, x: np.ndarray,
+                 z: np.ndarray, reason: str = "") -> None:
+        super().__init__(str(cause))
+        self.cause, self.t, self.t0, self.x, self.z, self.reason = cause, t, t0, x, z, reason
+
+
+Attempt = Callable[[np.ndarray, float, np.ndarray, np.ndarray],
+                   tuple[np.ndarray, np.ndarray, dict]]
+
+
+def piecewise(attempt: Attempt, grid: np.ndarray, x: np.ndarray, z: np.ndarray, rtol: float
+              ) -> tuple[np.ndarray, np.ndarray, dict[str, float], int]:
+    """The states and algebraic values at every instant of ``grid`` (one row each) from
+    ``attempt(instants, rtol, x0, z0)``, which integrates from ``instants[0]`` (where the
+    values are ``x0``, ``z0``) and reports at each instant, or raises a ``Failure``.
+    A failure goes on from the last instant reported before it; where there is none, the
+    stretch to the next instant is tried at the ``TIGHTER`` tolerances (the last failure is
+    raised when they fail too). Returns the rows, the integrator's counters summed over the
+    attempts and how many attempts were repeated."""
+    tolerances = [rtol, *(rtol / factor for factor in TIGHTER)]
+    xs: list[np.ndarray] = []
+    zs: list[np.ndarray] = []
+    counts: dict[str, float] = {}
+    retries = start = level = 0
+    last = len(grid) - 1
+    while start < last:
+        end = last if level == 0 else start + 1
+        try:
+            xf, zf, stats = attempt(grid[start:end + 1], tolerances[level], x, z)
+        except Failure as failure:
+            if out_of_steps(failure.cause):
+                raise
+            retries += 1
+            good = _reported_before(grid, start, end, failure.t)
+            if good is not None:
+                try:
+                    xf, zf, stats = attempt(grid[start:good + 1], tolerances[level], x, z)
+                    end = good
+                except Failure:
+                    good = None
+            if good is None:
+                level += 1
+                if level == len(tolerances):
+                    raise
+                continue
+        for key, value in stats.items():
+            if isinstance(value, (int, float)):
+                counts[key] = counts.get(key, 0) + value
+        first = 0 if not xs else 1  # a piece's first row is the one before's last
+        xs.append(xf[first:])
+        zs.append(zf[first:])
+        x, z = xf[-1], zf[-1]
+        start, level = end, 0
+    return np.vstack(xs), np.vstack(zs), counts, retries
+
+
+def _reported_before(grid: np.ndarray, start: int, end: int, t: float | None) -> int | None:
+    """The index of the last instant of ``grid`` after ``grid[start]`` and before ``t``
+    (within ``grid[start:end + 1]``), None when there is none."""
+    if t is None:
+        return None
+    k = start + int(np.searchsorted(grid[start + 1:end + 1], t, side="left"))
+    return k if k > start and k < end else None

@@ -13,7 +13,6 @@ integrates the derivatives of chosen result columns by chosen parameters.
 
 from __future__ import annotations
 
-import io
 import math
 import re
 import time as _time
@@ -31,7 +30,7 @@ from .config import RunConfig, or_environment
 from .evaluate import evaluate
 from .recent import Recent
 from .scaled import ScaledDae
-from .segments import Segment, segments, with_retries
+from .segments import Failure, Segment, piecewise, segments
 from .sensitivity import Sensitivities
 from .start import START_MODES, Start
 
@@ -279,23 +278,23 @@ class Simulator:
                  pp: np.ndarray, rtol: float, max_step: float, x_scale: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray, dict, int]:
         """One segment's states and algebraic values at its grid (one row per instant), IDAS's
-        counters and how many retries it took; a failure is a SolverError saying when and
-        which states moved fastest."""
-        said: list[io.StringIO] = []
+        counters and how many attempts were repeated (``segments.piecewise``); a failure is
+        a SolverError saying when and which states moved fastest."""
 
-        def attempt(tolerance: float) -> tuple[np.ndarray, np.ndarray, dict]:
-            F = self._integrator(seg.t0, seg.grid, tolerance, max_step)
+        def attempt(grid: np.ndarray, tolerance: float, x0: np.ndarray, z0: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, dict]:
+            F = self._integrator(float(grid[0]), grid, tolerance, max_step)
             with idas.quiet() as sink:
-                said.append(sink)
-                (xf, zf), stats = evaluate(F, [x, z, pp], [0, 1])
+                try:
+                    (xf, zf), stats = evaluate(F, [x0, z0, pp], [0, 1])
+                except RuntimeError as err:
+                    raise _failed(err, sink.getvalue(), float(grid[0]), x0, z0) from err
             return xf, zf, stats
 
         try:
-            (xf, zf, stats), retried = with_retries(attempt, rtol)
-        except RuntimeError as err:
-            raise self._failure(err, said[0].getvalue(), seg, x, z, q, rtol, max_step,
-                                x_scale) from None
-        return xf, zf, stats, retried
+            return piecewise(attempt, seg.grid, x, z, rtol)
+        except Failure as failure:
+            raise self._failure(failure, seg, q, rtol, max_step, x_scale) from None
 
     def _prepare(self, p: np.ndarray) -> _Prepared:
         """What a run with parameter values ``p`` starts from (worked out once per values)."""
@@ -310,23 +309,11 @@ class Simulator:
             self._prepared.put(key, ready)
         return ready
 
-    def _failure(self, err: RuntimeError, said: str, seg: Segment, x: np.ndarray, z: np.ndarray,
-                 q: np.ndarray, rtol: float, max_step: float, x_scale: np.ndarray
-                 ) -> SolverError:
+    def _failure(self, failure: Failure, seg: Segment, q: np.ndarray, rtol: float,
+                 max_step: float, x_scale: np.ndarray) -> SolverError:
         """Say when the integrator stopped, why, and which states moved fastest just before."""
-        text, t0 = str(err), seg.t0
-        reason = text.split("returned", 1)[-1].split(".")[0].strip(' "') if "returned" in text \
-            else text.splitlines()[-1]
-        where = re.search(r"At t = ([-+0-9.eE]+)(?:,| and h = [-+0-9.eE]+,)? *(.*)", said)
-        if where:
-            t_fail = float(where.group(1))
-            detail = where.group(2).strip().rstrip(".").lstrip(", ")
-            reason = f"{reason}: {detail}" if detail else reason
-        else:
-            try:
-                t_fail = float(getattr(err, "stats", {}).get("tcur", t0))
-            except (TypeError, ValueError):
-                t_fail = t0
+        t0, x, z = failure.t0, failure.x, failure.z
+        t_fail = t0 if failure.t is None else failure.t
         good = seg.grid[(seg.grid < t_fail) & (seg.grid > t0)]
         x_last, z_last, t_last = x, z, t0
         if len(good):
@@ -347,7 +334,27 @@ class Simulator:
             culprits = f"; fastest-changing states at t = {t_last:.6g} s: " + ", ".join(
                 f"{names[i]} = {x_last[i] * x_scale[i]:.4g} (d/dt {rate[i] * x_scale[i]:.3g})"
                 for i in order)
-        return SolverError(f"IDAS failed at t = {t_fail:.6g} s ({reason}){culprits}")
+        return SolverError(f"IDAS failed at t = {t_fail:.6g} s ({failure.reason}){culprits}")
+
+
+def _failed(err: RuntimeError, said: str, t0: float, x: np.ndarray, z: np.ndarray) -> Failure:
+    """The failure of an attempt from ``t0`` (values ``x``, ``z``): when it stopped and why,
+    from IDAS's message ``said`` and the error."""
+    text = str(err)
+    reason = text.split("returned", 1)[-1].split(".")[0].strip(' "') if "returned" in text \
+        else text.splitlines()[-1]
+    where = re.search(r"At t = ([-+0-9.eE]+)(?:,| and h = [-+0-9.eE]+,)? *(.*)", said)
+    t_fail: float | None = None
+    if where:
+        t_fail = float(where.group(1))
+        detail = where.group(2).strip().rstrip(".").lstrip(", ")
+        reason = f"{reason}: {detail}" if detail else reason
+    else:
+        try:
+            t_fail = float(getattr(err, "stats", {}).get("tcur", t0))
+        except (TypeError, ValueError):
+            pass
+    return Failure(err, t_fail, t0, x, z, reason)
 
 
 def _instants(t_end: float | None, dt: float | None,

@@ -14,7 +14,7 @@ import pytest
 
 import injnet
 from injnet.core.errors import CircuitError
-from injnet.solver.segments import segments, with_retries
+from injnet.solver.segments import Failure, piecewise, segments, with_retries
 from tests.conftest import MSD, C, F, K, M, circuit
 
 
@@ -107,4 +107,55 @@ def test_a_failed_attempt_is_tried_tighter_and_one_out_of_steps_is_not():
 
     with pytest.raises(RuntimeError, match="TOO_MUCH_WORK"):
         with_retries(out_of_steps, 1e-6)
+    assert tried == [1e-6]
+
+
+def _ramp(trouble: float, fresh_passes: bool, tight: float, tried: list):
+    """An attempt that integrates dx/dt = 1 exactly but stops at ``trouble`` when its span
+    holds it, unless its tolerance is at most ``tight`` or, with ``fresh_passes``, it starts
+    less than 0.1 before it (a fresh step history passes)."""
+
+    def attempt(grid, rtol, x0, z0):
+        tried.append((float(grid[0]), float(grid[-1]), rtol))
+        fresh = fresh_passes and trouble - grid[0] < 0.1
+        if grid[0] < trouble < grid[-1] and rtol > tight and not fresh:
+            raise Failure(RuntimeError("IDA_CONV_FAIL"), trouble, float(grid[0]), x0, z0)
+        x = x0 + (grid - grid[0])[:, None]
+        return x, np.zeros((len(grid), 1)), {"nsteps": 10}
+
+    return attempt
+
+
+def test_a_failed_segment_goes_on_from_its_last_instant_and_only_that_stretch_is_tightened():
+    grid = np.linspace(0.0, 1.0, 11)
+    x0, z0 = np.zeros(1), np.zeros(1)
+    tried: list = []
+    # a restart at the last instant before the failure (0.5) passes: no tighter tolerance
+    x, z, counts, retries = piecewise(_ramp(0.55, True, 0.0, tried), grid, x0, z0, 1e-6)
+    assert np.allclose(x[:, 0], grid, atol=1e-15) and len(z) == len(grid)
+    assert retries == 1 and all(rtol == 1e-6 for *_, rtol in tried)
+    assert [(a, b) for a, b, _ in tried] == [(0.0, 1.0), (0.0, 0.5), (0.5, 1.0)]
+    assert counts["nsteps"] == 20  # the counters of the attempts that passed (a failed one has none)
+    # the restart fails too, before its next instant: that stretch alone at 1e-7 (passes),
+    # then the run's 1e-6 again
+    tried.clear()
+    x, *_ = piecewise(_ramp(0.55, False, 1e-7, tried), grid, x0, z0, 1e-6)
+    assert np.allclose(x[:, 0], grid, atol=1e-15)
+    assert tried[-2:] == [(0.5, pytest.approx(0.6), pytest.approx(1e-7)),
+                          (pytest.approx(0.6), 1.0, 1e-6)]
+    # nothing passes: the last failure is raised, from the stretch it was tried on
+    with pytest.raises(Failure) as caught:
+        piecewise(_ramp(0.55, False, 0.0, []), grid, x0, z0, 1e-6)
+    assert caught.value.t0 == 0.5
+
+
+def test_a_failure_for_want_of_steps_is_not_repeated():
+    tried = []
+
+    def attempt(grid, rtol, x0, z0):
+        tried.append(rtol)
+        raise Failure(RuntimeError("IDA_TOO_MUCH_WORK"), 0.55, float(grid[0]), x0, z0)
+
+    with pytest.raises(Failure, match="TOO_MUCH_WORK"):
+        piecewise(attempt, np.linspace(0, 1, 11), np.zeros(1), np.zeros(1), 1e-6)
     assert tried == [1e-6]
