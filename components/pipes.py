@@ -27,6 +27,14 @@ def wall_friction(mdot: ca.SX, rho: ca.SX, nu: ca.SX, d: float | ca.SX, area: ca
     return laminar * friction_over_laminar(ca.fabs(u) * d / nu)
 
 
+#: Zielke's weighting function of laminar unsteady friction as a sum of exponentials,
+#: W(tau) ~ sum m_i exp(-n_i tau) with tau = nu t / R^2 (Schohl, "Improved approximate method
+#: for simulating frequency-dependent friction in transient laminar flow", J. Fluids Eng.
+#: 115 (1993) 420-424): within 2.5 % of Zielke's W for 1e-5 <= tau <= 0.2
+ZIELKE_M = (1.051, 2.358, 9.021, 29.47, 79.55)
+ZIELKE_N = (26.65, 100.0, 669.8, 6497.0, 57990.0)
+
+
 #: above this ratio of Lamé's compliance to D15's, the wall is called thick
 THICK_WALL = 1.25
 
@@ -44,7 +52,18 @@ class Pipe(Component):
 
     N segments of length L/N carry the mass flows (momentum, D14 without the convective term,
     which is of the order of the Mach number): d(mdot)/dt = A (p_k - p_k+1)/dx - A 4 tau_w/d,
-    tau_w from steady friction (``wall_friction``, D6). N + 1 pressure points hold the mass
+    tau_w from steady friction (``wall_friction``, D6), and with ``unsteady_friction`` the
+    frequency-dependent part of laminar flow (Zielke, "Frequency-dependent friction in
+    transient pipe flow", J. Basic Eng. 90 (1968) 109-115): tau_u = (2 mu/R) int W(t - t')
+    du/dt' dt', W by its five-exponential fit (Schohl 1993), so that each segment carries five
+    states w_i [kg/s] with dw_i/dt = -n_i (nu/R^2) w_i + m_i d(mdot)/dt and the force
+    16 nu sum(w_i)/d^2 per unit length. In steady flow the w_i vanish (only the steady friction
+    is left); a wave of angular frequency omega is damped as the laminar boundary layer damps it
+    (growing as sqrt(omega), where steady friction stays flat), which is what keeps the
+    finite-volume line from ringing on at its cell frequencies after a valve closes. Zielke's W is
+    exact for laminar flow; in turbulent flow (Re above 2300) it still holds at high
+    frequency (the boundary layer is laminar there; Vardy & Brown) but overstates the part at
+    low frequency, below about 1000 nu/R^2. N + 1 pressure points hold the mass
     (d m_k/dt = inflow - outflow, m_k = rho(p_k) V_k); the two end points are half cells that
     sit on the ports' nodes, so a chamber joined to an end merges with it (a reservoir is a
     large chamber). Wall elasticity (D15–D16, ends held: K_p = 1 - nu_p^2) makes each cell's
@@ -54,11 +73,13 @@ class Pipe(Component):
 
     Parameters: L [m] length, d [m] inner diameter, N [1] segments, wall_thickness [m]
     (optional), E_wall [Pa] Young's modulus (steel), poisson [1] Poisson ratio (steel),
-    p0 [Pa] initial pressure, mdot0 [kg/s] initial mass flow a -> b in every segment.
+    p0 [Pa] initial pressure, mdot0 [kg/s] initial mass flow a -> b in every segment,
+    unsteady_friction [1] 1 to add Zielke's frequency-dependent friction (default 0).
     Ports: a, b (hydraulic).
     Unknowns: p[k] [Pa] pressure at point k = 0..N (0 at a, N at b).
     States: m[k] [kg] mass of inner cell k = 1..N-1, mdot[j] [kg/s] mass flow of segment
-    j = 0..N-1 (a -> b). Variables: u[j] [m/s] mean velocity of segment j.
+    j = 0..N-1 (a -> b); with unsteady friction w1[j] ... w5[j] [kg/s], the history terms
+    of segment j. Variables: u[j] [m/s] mean velocity of segment j.
     """
 
     type_name = "pipe"
@@ -76,12 +97,17 @@ class Pipe(Component):
                         max=0.5)
     p0 = Parameter("Pa", "initial pressure", default=1e5, min=0)
     mdot0 = Parameter("kg/s", "initial mass flow a -> b", default=0.0)
+    unsteady_friction = Parameter("1", "1: add Zielke's frequency-dependent (unsteady) "
+                                  "friction", default=0.0, choices=(0.0, 1.0), structural=True)
     p = Unknown("Pa", "pressure at point k (0 at a, N at b)", nominal=1e7, start="p0",
                 indices="0..N")
     m = State("kg", "fluid mass of inner cell k", nominal=0.0, indices="1..N-1")
     mdot = State("kg/s", "mass flow a -> b of segment j", nominal=1e-2, start="mdot0",
                  indices="0..N-1")
     u = Variable("m/s", "mean velocity of segment j", indices="0..N-1")
+    w1, w2, w3, w4, w5 = (
+        State("kg/s", f"unsteady friction: history term {i} of segment j (Zielke, Schohl)",
+              nominal=1e-2, indices="0..N-1", when="unsteady_friction") for i in range(1, 6))
 
     def check(self):
         if int(self.values["N"]) != self.values["N"]:
@@ -122,10 +148,18 @@ class Pipe(Component):
             # the cell's state equation, written as a pressure (as for node storage)
             s.residual(fluid.storage_residual(s.m[k], volume(dx, p[k]), p[k]))
             s.der.m[k] = mdot[k - 1] - mdot[k]
+        history = ("w1", "w2", "w3", "w4", "w5") if s.unsteady_friction else ()
         for j in range(n):
             p_mean = (p[j] + p[j + 1]) / 2
             rho, nu = fluid.rho(p_mean), fluid.nu(p_mean)
-            s.der.mdot[j] = area * (p[j] - p[j + 1]) / dx - wall_friction(mdot[j], rho, nu, s.d, area)
+            accelerating = area * (p[j] - p[j + 1]) / dx - wall_friction(mdot[j], rho, nu, s.d, area)
+            if history:
+                w = [getattr(s, name)[j] for name in history]
+                accelerating -= 16 * nu / s.d**2 * sum(w)
+                for name, w_i, m_i, n_i in zip(history, w, ZIELKE_M, ZIELKE_N):
+                    # R^2 = d^2/4: the history of segment j fades at n_i nu/R^2
+                    getattr(s.der, name)[j] = -n_i * 4 * nu / s.d**2 * w_i + m_i * accelerating
+            s.der.mdot[j] = accelerating
             s.u[j] = mdot[j] / (rho * area)
         s.store(s.a, volume=volume(dx / 2, s.a.p), p0=s.p0, mdot=mdot[0])
         s.store(s.b, volume=volume(dx / 2, s.b.p), p0=s.p0, mdot=-mdot[n - 1])

@@ -94,6 +94,31 @@ class Ramp(_Source):
         s.y.u = s.y0 + (s.y1 - s.y0) * (rising + end)
 
 
+class Sine(_Source):
+    """A sine: y = offset + amplitude sin(2 pi frequency (t - t_start) + phase) from t_start
+    on, offset before it (a test signal: the frequency response of a line or a valve).
+
+    The start is a breakpoint when it is after t = 0.
+
+    Parameters: amplitude [any], offset [any] (default 0), frequency [Hz], phase [rad]
+    (default 0), t_start [s] (default 0).
+    Ports: y (signal out, in the unit of amplitude and offset).
+    """
+
+    type_name = "sine"
+    symbol = Symbol("signal_sine", ("amplitude", "frequency"))
+    amplitude = Parameter(ANY, "amplitude")
+    offset = Parameter(ANY, "value the sine swings about", default=0.0)
+    frequency = Parameter("Hz", "frequency", min=0, exclusive_min=True)
+    phase = Parameter("rad", "phase at t_start", default=0.0)
+    t_start = Parameter("s", "start of the sine", default=0.0, min=0)
+    unit_groups = (("y", "amplitude", "offset"),)
+
+    def equations(self, s):
+        angle = 2 * math.pi * s.frequency * (s.time - s.t_start) + s.phase
+        s.y.u = s.offset + s.amplitude * s.after(s.t_start) * ca.sin(angle)
+
+
 class TimeTable(_Source):
     """A signal against time: y(t) piecewise linear through the rows [[t, y], ...].
 

@@ -345,6 +345,8 @@ class _Builder:
         symbols: dict[str, ca.SX | Family] = {}
         structural = {k: v for k, v in parameters.items() if isinstance(v, float)}
         for key, decl in {**comp.states, **comp.variables, **comp.unknowns}.items():
+            if decl.when is not None and not structural.get(decl.when):
+                continue  # an option not taken: the declaration does not exist
             start = parameters[decl.start] if isinstance(decl.start, str) else decl.start
             unit = self.signal_unit.get((comp_name, decl.like), "") if decl.like else decl.unit
             indices = [None] if decl.indices is None else list(index_range(decl.indices, structural))

@@ -245,7 +245,9 @@ class _Unknown:
     """Shared fields of what a component solves for: unit, description, nominal magnitude (it
     scales the tolerance), start value and, for an indexed family, its index range. A generic
     block's own quantity (a PID's integrator) names the signal port whose unit it takes
-    (``like``); its declared ``unit`` is then ANY."""
+    (``like``); its declared ``unit`` is then ANY. With ``when`` (the name of a structural
+    parameter), it exists only when that parameter is not zero (a model option that adds
+    states, as a pipe's unsteady friction does)."""
 
     unit: str
     description: str
@@ -253,6 +255,7 @@ class _Unknown:
     start: float | str = 0.0
     indices: str | None = None
     like: str | None = None
+    when: str | None = None
     name: str = field(default="", compare=False)
 
     def __set_name__(self, owner: type, name: str) -> None:

@@ -214,7 +214,9 @@ class Equations:
                  fluid: Fluid, sink: Sink) -> None:
         fields = {"_component": component, "_parameters": parameters, "_ports": ports,
                   "_symbols": symbols, "time": time, "fluid": fluid, "_sink": sink,
-                  "_declared": {**component.states, **component.variables, **component.unknowns},
+                  # what exists: an option not taken declares nothing (``when``)
+                  "_declared": {k: d for k, d in {**component.states, **component.variables,
+                                                  **component.unknowns}.items() if k in symbols},
                   "_defined": set(), "_derived": set()}
         for key, value in fields.items():
             object.__setattr__(self, key, value)

@@ -375,6 +375,8 @@ _CURVES = {
     "level": lambda: [*_axes(), _sketch(((0, 0.6), (1, 0.6)), 1.2)],
     "step": lambda: [*_axes(), _sketch(((0, 0.15), (0.4, 0.15), (0.4, 0.85), (1, 0.85)), 1.2)],
     "ramp": lambda: [*_axes(), _sketch(((0, 0.15), (0.25, 0.15), (0.75, 0.85), (1, 0.85)), 1.2)],
+    "sine": lambda: [*_axes(), _sketch(tuple((x / 16, 0.5 + 0.35 * math.sin(2 * math.pi * x / 16))
+                                            for x in range(17)), 1.2)],
     "table": lambda: [*_axes(), _sketch(((0, 0.2), (0.3, 0.8), (0.55, 0.55), (0.8, 0.7),
                                          (1, 0.3)), 1.2)],
     "cycle": lambda: [*_axes(), _sketch(((0, 0.1), (0.15, 0.75), (0.3, 0.1), (0.5, 0.1),

@@ -64,6 +64,7 @@ EXAMPLES = {
     "constant": {"value": "140 MPa"},
     "step": {"y1": "1 A", "t_start": "50 us"},
     "ramp": {"y1": "2 A", "t_start": "10 us", "duration": "50 us"},
+    "sine": {"amplitude": "1 A", "frequency": "10 kHz"},
     "time_table": {"table": [[0, "0 A"], ["50 us", "1 A"]]},
     "crank_table": {"table": [["0 degCA", 0], ["0.5 degCA", 1]], "engine_speed": "2000 rpm",
                     "period": "1 degCA"},

@@ -125,3 +125,79 @@ def test_turbulent_pipe_flow_follows_blasius():
     mdot = density * v * math.pi / 4 * d**2
     assert v * d / NU > 4000
     assert steady_flow(d, length, dp, mdot) == pytest.approx(mdot, rel=0.01)
+
+
+# --- unsteady friction: oscillatory laminar flow (Womersley), Zielke's friction -----------
+def _womersley_impedance(alpha: float, nu: float, radius: float) -> complex:
+    """The impedance A G / mdot [1/s] of fully developed laminar flow under an oscillating
+    pressure gradient G (Womersley's exact solution: mean velocity (G / (i omega rho))
+    (1 - 2 J1(b) / (b J0(b))), b = i^(3/2) alpha, alpha = R sqrt(omega / nu)): its real part
+    the resistance, its imaginary part omega times the inertia of the profile (4/3 of the
+    plug's at low alpha, tending to 1)."""
+    from scipy.special import jv
+
+    omega = alpha**2 * nu / radius**2
+    b = 1j**1.5 * alpha
+    return complex(1j * omega / (1 - 2 * jv(1, b) / (b * jv(0, b))))
+
+
+@pytest.mark.parametrize("alpha", [3.0, 10.0, 30.0, 60.0])
+def test_unsteady_friction_damps_oscillating_laminar_flow_as_the_exact_solution(alpha):
+    """One pipe segment between a pressure that oscillates and one that does not: the flow's
+    in-phase resistance r (the damping of a wave at that frequency) is Womersley's within 5 %
+    (Zielke's weighting is exact for laminar flow; its five-exponential fit is within 2.5 %).
+    Steady friction alone gives 32 nu/d^2 at every frequency: at alpha = 10 that is half the
+    exact value, at alpha = 60 an eighth. Without forcing the flow decays to steady friction's
+    Hagen-Poiseuille (the history terms vanish in steady flow)."""
+    nu, radius, length, dp = 1e-5, 0.5e-3, 0.1, 2e3
+    omega = alpha**2 * nu / radius**2
+    period = 2 * math.pi / omega
+    settle = 12 * radius**2 / (8 * nu)  # the slowest transient fades in ~1.5 R^2/nu
+    t_end = settle + 4 * period
+    fluid = (f"fluid: {{model: constant, density: {RHO0}, bulk_modulus: {E_L}, "
+             f"viscosity: {nu}}}")
+    res = run(f"""
+    {fluid}
+    components:
+      wave: {{type: sine, amplitude: {dp} Pa, offset: 10 MPa, frequency: {omega / 2 / math.pi}}}
+      up:   {{type: controlled_pressure_source}}
+      line: {{type: pipe, L: {length}, d: {2 * radius}, N: 1, p0: 10 MPa, unsteady_friction: 1}}
+      down: {{type: pressure_source, p: 10 MPa}}
+    connections:
+      - [wave.y, up.p]
+      - [up.port, line.a]
+      - [line.b, down.port]
+    """, t_end=t_end, dt=period / 200, rtol=1e-8)
+    t, mdot = res.time, res["line.mdot[0]"]
+    last = t > t_end - 4 * period
+    basis = np.column_stack([np.sin(omega * t[last]), np.cos(omega * t[last]),
+                             np.ones(last.sum())])
+    (a, b, _), *_ = np.linalg.lstsq(basis, mdot[last], rcond=None)
+    area = math.pi * radius**2
+    impedance = area * (dp / length) / complex(a, b)
+    exact = _womersley_impedance(alpha, nu, radius)
+    assert impedance.real == pytest.approx(exact.real, rel=0.05)
+    assert impedance.imag == pytest.approx(exact.imag, rel=0.02)  # the profile's inertia
+    steady = 32 * nu / (2 * radius) ** 2
+    assert alpha < 5 or abs(steady / exact.real - 1) > 0.4  # what steady friction would miss
+
+
+def test_unsteady_friction_leaves_steady_flow_to_hagen_poiseuille():
+    d, length, dp = 1e-3, 1.0, 1e4
+    mu = rho(1e6 + dp / 2) * NU
+    mdot = math.pi * d**4 * dp / (128 * mu * length) * rho(1e6 + dp / 2)
+    res = run(f"""
+    {FLUID}
+    components:
+      up:   {{type: pressure_source, p: {1e6 + dp} Pa}}
+      line: {{type: pipe, L: {length} m, d: {d} m, N: 4, p0: {1e6 + dp / 2} Pa,
+              unsteady_friction: 1}}
+      down: {{type: pressure_source, p: 1 MPa}}
+    connections:
+      - [up.port, line.a]
+      - [line.b, down.port]
+    simulation: {{initialize: steady}}
+    """, t_end=0.05, dt=1e-3)
+    assert res["line.mdot[2]"][-1] == pytest.approx(mdot, rel=0.01)
+    assert np.ptp(res["line.mdot[2]"]) < 1e-9 * mdot  # the steady start is steady
+    assert max(abs(res[f"line.w{i}[2]"][-1]) for i in range(1, 6)) < 1e-9 * mdot

@@ -55,6 +55,29 @@ def test_step_and_ramp_switch_at_their_instants():
     assert res.units["lag.x"] == "A"
 
 
+def test_a_sine_fills_a_chamber_as_its_integral_says():
+    """A sine mass flow from t_start into a closed chamber of a constant-modulus fluid: the
+    pressure rises by (E / (rho V)) A (1 - cos(omega (t - t_start))) / omega (small amplitude),
+    and the flow is zero before the start."""
+    amplitude, freq, t0, volume = 1e-4, 2e3, 0.2e-3, 100e-9
+    res = run(f"""
+    fluid: {{model: constant, density: 830, bulk_modulus: 1.5e9, viscosity: 2.5e-6}}
+    components:
+      wave:  {{type: sine, amplitude: {amplitude} kg/s, frequency: {freq} Hz, t_start: {t0}}}
+      feed:  {{type: controlled_flow_source}}
+      vol:   {{type: chamber, volume: {volume}, p0: 10 MPa}}
+    connections:
+      - [wave.y, feed.mdot]
+      - [feed.port, vol.port]
+    """, t_end=1.2e-3, dt=1e-6, rtol=1e-9)
+    omega, rho = 2 * math.pi * freq, 830 * math.exp((10e6 - 1e5) / 1.5e9)
+    assert at(res, "vol.p", 0.1e-3) == pytest.approx(10e6, rel=1e-12)
+    swing = 1.5e9 / (rho * volume) * amplitude / omega
+    for t in (0.3e-3, 0.55e-3, 0.7e-3, 1.1e-3):
+        rise = swing * (1 - math.cos(omega * (t - t0)))
+        assert at(res, "vol.p", t) - 10e6 == pytest.approx(rise, rel=2e-3, abs=1e-6 * swing)
+
+
 def test_time_table_interpolates_linearly_and_holds_outside():
     res = run("""
     components:

@@ -38,7 +38,7 @@ def test_every_signal_block_has_its_own_symbol():
     modules = {f"injnet.components.{m}" for m in ("signals", "control", "sensors",
                                                   "controlled_sources")}
     ours = [name for name, cls in component_types().items() if cls.__module__ in modules]
-    assert len(ours) == 27
+    assert len(ours) == 28
     for name in ours:
         symbol = component_types()[name].symbol
         assert symbol is not None and symbol.kind in KINDS, name

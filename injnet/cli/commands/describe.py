@@ -73,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
     for name, var in {**cls.states, **cls.variables, **cls.unknowns}.items():
         label = name if var.indices is None else f"{name}[k]"
         span = "" if var.indices is None else f" (k = {var.indices})"
+        span += f" (with {var.when})" if var.when else ""
         unit = f"unit of {var.like}" if var.like else "any unit" if var.unit == ANY else var.unit
         print(f"  {label:14s} [{unit}] {var.description}{span}")
     return 0
