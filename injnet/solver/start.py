@@ -22,6 +22,7 @@ a run with sensitivities from it is then refused by name), listed in ``START_MOD
 
 from __future__ import annotations
 
+import functools
 import re
 from typing import ClassVar
 
@@ -33,9 +34,9 @@ from . import idas
 from .evaluate import evaluate
 from .recent import Recent
 from .scaled import ScaledDae
-from .steady import OperatingPoint, Point
+from .steady import MOVING_AFTER, OperatingPoint, Point
 
-STARTS_KEPT = 64  # static equilibria kept per model, by parameter values
+STARTS_KEPT = 64  # starts kept per model and mode, by the numbers they take (_FrozenInputs)
 
 
 class Start:
@@ -73,6 +74,33 @@ class GivenStart(Start):
         return sx
 
 
+class _FrozenInputs:
+    """The numbers a start's solve at t = 0 takes from ``q``, and its key for them.
+
+    A start mode freezes the inputs at t = 0, so a parameter can be part of ``q`` without
+    changing the numbers its solve works with: an energising time that begins after t = 0
+    enters only through a switch that is off then (0 > t_start). The solve's equations
+    (``expressions``, of the scaled states, t and q) are split into the parameter-only parts
+    they take (CasADi's ``extract_parametric``) and the entries of q they read directly;
+    with the same values of both at t = 0, and the same start values, the solve does the same
+    operations on the same numbers, so it finds the same start, bit for bit (its Jacobians
+    are made of the same parts). The rail pressure changes the forces at t = 0: a new key.
+    """
+
+    def __init__(self, dae: ScaledDae, expressions: list[ca.SX]) -> None:
+        rest, _, parts = ca.extract_parametric(ca.vertcat(*expressions),
+                                               ca.vertcat(dae.t, dae.p))
+        read = [i for i, used in enumerate(ca.which_depends(rest, dae.p, 1, False)) if used]
+        self._numbers = ca.Function("frozen_inputs", [dae.t, dae.p],
+                                    [ca.vertcat(dae.p[read], *parts)])
+
+    def key(self, x: np.ndarray, z: np.ndarray, *qs: np.ndarray) -> bytes:
+        """The key of a solve from ``x``, ``z`` (scaled) with the parameters ``qs`` at t = 0
+        (each ``q`` the solve evaluates its equations with)."""
+        numbers = [evaluate(self._numbers, [0.0, q], [0])[0][0] for q in qs]
+        return b"".join(a.tobytes() for a in (x, z, *numbers))
+
+
 class StaticStart(Start):
     """Positions of static equilibrium at t = 0, by dynamic relaxation; electric and magnetic
     states at rest.
@@ -86,7 +114,8 @@ class StaticStart(Start):
     (``steady.OperatingPoint``, the other states held): a coil on a DC drive starts at its DC
     current. An electric state that cannot rest (a capacitor on a DC current source) is a
     SolverError naming it. The end state, with the velocities set to 0, is the start of the
-    run; it is kept for the parameter values. Its sensitivities are those of the relaxation
+    run; it is kept for the numbers it takes from the parameters (``_FrozenInputs``: a sweep of
+    a drive time that begins after t = 0 relaxes once). Its sensitivities are those of the relaxation
     (its forward derivative), and of the electric rest by the implicit-function theorem.
     """
 
@@ -105,10 +134,20 @@ class StaticStart(Start):
         self.active = self.relaxing or bool(len(self.electric))
         self._point = OperatingPoint(dae)
         self._velocities = [j for _, j in m.mechanical]
-        #: (equilibrium states, its algebraic values, the consistent ones at the start) by q
+        #: (equilibrium states, its algebraic values, the consistent ones at the start, the
+        #: states at electric rest before it) by the numbers the relaxation takes
         self._known: Recent[bytes, tuple[np.ndarray, ...]] = Recent(STARTS_KEPT)
         self._integrators: dict[int, ca.Function] = {}
 
+    @functools.cached_property
+    def _inputs(self) -> _FrozenInputs:
+        """What of q the relaxation and the electric rest take (the latter evaluates the
+        rows of the steady search at t = 0)."""
+        system = self._system
+        rest = [self._point.equations[0]] if len(self.electric) else []
+        return _FrozenInputs(self.dae, [system["ode"], system["alg"], *rest])
+
+    @functools.cached_property
     def _system(self) -> dict[str, ca.SX]:
         """The relaxation as a DAE: the masses' positions move as the model says, their
         velocities are damped, the other states follow their start values for the current
@@ -139,7 +178,7 @@ class StaticStart(Start):
         or its forward derivative in ``directions``; each built once."""
         if directions not in self._integrators:
             self._integrators[directions] = idas.integrator(
-                "relax", self._system(), 0.0, [0.0, self.TIME], self.TOLERANCE,
+                "relax", self._system, 0.0, [0.0, self.TIME], self.TOLERANCE,
                 directions=directions, max_num_steps=self.STEPS)
         return self._integrators[directions]
 
@@ -151,10 +190,11 @@ class StaticStart(Start):
         return x_eq.copy(), z_eq.copy()
 
     def _settled(self, x: np.ndarray, z: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, ...]:
-        known = self._known.get(q.tobytes())
+        key = self._inputs.key(x, z, q)
+        known = self._known.get(key)
         if known is None:
             known = self._settle(x, z, q)
-            self._known.put(q.tobytes(), known)
+            self._known.put(key, known)
         return known
 
     def _at_rest(self, x: np.ndarray, z: np.ndarray, q: np.ndarray
@@ -243,8 +283,8 @@ class SteadyStart(Start):
     start values. A circuit with no such point is a SolverError in one line naming the state
     that cannot settle: one whose rate nothing brings to zero (an unbalanced force on a mass, a
     DC current into a capacitor), or one that a clock-driven input still moves at t = 0 (a cam,
-    a ramp). The point is kept for the parameter values; its sensitivities follow from the
-    implicit-function theorem.
+    a ramp). The point is kept for the numbers it takes from the parameters
+    (``_FrozenInputs``); its sensitivities follow from the implicit-function theorem.
     """
 
     name = "steady"
@@ -252,10 +292,18 @@ class SteadyStart(Start):
     def __init__(self, dae: ScaledDae) -> None:
         super().__init__(dae)
         self._point = OperatingPoint(dae)
+        #: the points by the numbers the search takes
         self._known: Recent[bytes, Point] = Recent(STARTS_KEPT)
 
+    @functools.cached_property
+    def _inputs(self) -> _FrozenInputs:
+        return _FrozenInputs(self.dae, list(self._point.equations))
+
     def _solved(self, x: np.ndarray, z: np.ndarray, q: np.ndarray) -> Point:
-        key = q.tobytes() + x.tobytes()
+        # the drift that says whether an input moves the point is taken at t_seg 0 and 1e-9
+        after = q.copy()
+        after[self.dae.np] = MOVING_AFTER
+        key = self._inputs.key(x, z, q, after)
         point = self._known.get(key)
         if point is None:
             point = self._point.solve(x, z, q)

@@ -57,6 +57,8 @@ STILL = 1e-9
 #: an input that moves the equilibrium by less than this (scaled units) over the first
 #: millisecond leaves it steady for the run's purpose
 MOVED = 1e-8
+#: [s] the middle of a segment just after t = 0: the inputs' pieces there
+MOVING_AFTER = 1e-9
 
 
 @dataclass
@@ -81,15 +83,22 @@ class OperatingPoint:
         self.nx, self.nz = dae.nx, dae.nz
 
     @functools.cached_property
+    def equations(self) -> tuple[ca.SX, ca.SX, ca.SX]:
+        """What a solve evaluates, as expressions of (t, [x; z], q): the rows F = [ode; alg]
+        and their first two time derivatives (the drift of ``Point.moving``); the Jacobian
+        of F follows from F."""
+        F = ca.vertcat(self.dae.ode, self.dae.alg)
+        rates = ca.jacobian(F, self.dae.t)
+        return F, ca.densify(rates), ca.densify(ca.jacobian(rates, self.dae.t))
+
+    @functools.cached_property
     def _functions(self) -> tuple[ca.Function, ca.Function, tuple[np.ndarray, np.ndarray]]:
         dae = self.dae
         y = ca.vertcat(dae.x, dae.z)
-        F = ca.vertcat(dae.ode, dae.alg)
+        F, rates, second = self.equations
         J = ca.jacobian(F, y)
-        rates = ca.jacobian(F, dae.t)
         residual = ca.Function("steady_F", [dae.t, y, dae.p], [F, J])
-        moving = ca.Function("steady_dFdt", [dae.t, y, dae.p],
-                             [ca.densify(rates), ca.densify(ca.jacobian(rates, dae.t))])
+        moving = ca.Function("steady_dFdt", [dae.t, y, dae.p], [rates, second])
         pattern = J.sparsity()
         return residual, moving, (np.array(pattern.row(), dtype=int),
                                   np.array(pattern.colind(), dtype=int))
@@ -152,7 +161,7 @@ class OperatingPoint:
         dae = self.dae
         found: dict[int, float] = {}
         scale = np.asarray(abs(J).sum(axis=1)).ravel() + 1.0
-        for t_seg in (0.0, 1e-9):
+        for t_seg in (0.0, MOVING_AFTER):
             qq = q.copy()
             qq[dae.np] = t_seg
             (first, second), _ = evaluate(moving, [0.0, y, qq], [0, 1])
