@@ -39,6 +39,8 @@ DEFAULT_POINTS = 500
 #: integrators kept per model (one per segment grid and tolerance; a sweep of a drive time
 #: makes new grids at every point, so the oldest are dropped)
 INTEGRATORS_KEPT = 64
+#: output instants per evaluation of the output map (one map of this size per simulator)
+OUTPUT_CHUNK = 256
 PREPARED_KEPT = 64  # starts (scales, scaled start values) kept per model, by parameter values
 
 
@@ -109,8 +111,8 @@ class Simulator:
             # shares ``jacobian`` through MX
             self._oracle = dae.residual_code if self._size < codegen.MIN_INSTRUCTIONS \
                 else _wrapped(dae.residual)
-        # integrators and output maps are built from what runs: anew after a switch
-        self._y_mapped: dict[int, ca.Function] = {}
+        # integrators and the output map are built from what runs: anew after a switch
+        self._y_map: ca.Function | None = None
         self._cache: Recent[tuple, ca.Function] = Recent(INTEGRATORS_KEPT)
 
     def _spent(self, seconds: float) -> None:
@@ -215,7 +217,6 @@ class Simulator:
         X, Z = np.vstack(xs) * xn, np.vstack(zs) * zn  # one row per output time
         if not m.x.numel():
             X = np.zeros((len(T), 0))  # the state IDAS was given is none of the model's
-        N = len(T)
         if m.storage:
             masses = X[:, m.storage].T
             if np.any(masses < 0):
@@ -224,11 +225,8 @@ class Simulator:
                 raise SolverError(
                     f"the fluid of {m.x_names[m.storage[row]]} ran out at t = {T[first]:.6g} s "
                     "(its mass went negative: more is drawn from the volume than it holds)")
-        if N not in self._y_mapped:  # the parameters are one column shared by every point
-            self._y_mapped[N] = self._outputs.map("y_map", "serial", N, [3], [])
         t_segs = np.concatenate(segment_times)
-        (rows,), _ = evaluate(self._y_mapped[N], [T, X, Z, ready.output_parameters, t_segs], [0])
-        Y = np.ascontiguousarray(rows.T)
+        Y = self._columns(T, X, Z, ready.output_parameters, t_segs)
         finite = np.isfinite(Y)
         if not finite.all():
             first = int(np.argmax(~finite.all(axis=0)))
@@ -250,6 +248,29 @@ class Simulator:
         if not machine_code:
             self._spent(_time.perf_counter() - began)
         return results
+
+    def _columns(self, T: np.ndarray, X: np.ndarray, Z: np.ndarray, parameters: np.ndarray,
+                 t_segs: np.ndarray) -> np.ndarray:
+        """Every result column (one row each) at the instants ``T`` with the states ``X``, the
+        algebraic values ``Z`` (one row per instant, SI) and the output parameters.
+
+        The outputs are evaluated ``OUTPUT_CHUNK`` instants at a time by one map of that size,
+        built once (a map's build grows faster than its size: a new one for every length of
+        run cost more than the evaluation); the last chunk is padded with its final instant.
+        Each instant is the same call of the outputs as in a map of all of them: the same bits.
+        """
+        if self._y_map is None:  # the parameters are one column shared by every instant
+            self._y_map = self._outputs.map("y_map", "serial", OUTPUT_CHUNK, [3], [])
+        n = len(T)
+        rows = np.empty((n, self._y_map.size1_out(0)))
+        for first in range(0, n, OUTPUT_CHUNK):
+            last = min(first + OUTPUT_CHUNK, n)
+            chunk = slice(first, last) if last - first == OUTPUT_CHUNK else \
+                np.minimum(np.arange(first, first + OUTPUT_CHUNK), n - 1)
+            (values,), _ = evaluate(self._y_map, [T[chunk], X[chunk], Z[chunk], parameters,
+                                                  t_segs[chunk]], [0])
+            rows[first:last] = values[:last - first]
+        return np.ascontiguousarray(rows.T)
 
     def state_scales(self, overrides: Mapping[str, float] | None = None) -> dict[str, float]:
         """The scale of every state [SI] with the parameter values ``overrides``: the magnitude
