@@ -10,24 +10,11 @@ import injnet
 from injnet.solver import simulate
 from injnet.solver.simulate import Simulator
 from tests.conftest import circuit
+from tests.solver.test_steady import COIL as DC_COIL
 
-# a coil switched onto a supply through a resistor: a state, algebraic unknowns and input
-# pieces (segments)
-COIL = """
-components:
-  V:    {type: voltage_source, V: [[0, 0], [0.2 ms, 12], [0.6 ms, 12], [0.7 ms, 0]]}
-  Rs:   {type: resistor, R: 4}
-  L1:   {type: coil, N: 100, R: 2}
-  core: {type: reluctance, R: 1e6}
-  mg:   {type: magnetic_ground}
-  g:    {type: ground}
-connections:
-  - [V.p, Rs.p]
-  - [Rs.n, L1.p]
-  - [L1.n, V.n, g.pin]
-  - [L1.m_p, core.m_p]
-  - [L1.m_n, core.m_n, mg.m]
-"""
+# a coil switched onto a supply through a resistor (ramped up to 12 V in 0.2 ms, held, down):
+# a state, algebraic unknowns and input pieces (segments)
+COIL = DC_COIL.replace("V: 12}", "V: [[0, 0], [0.2 ms, 12], [0.6 ms, 12], [0.7 ms, 0]]}")
 CHUNK = 8
 
 
