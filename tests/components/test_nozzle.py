@@ -24,9 +24,11 @@ def mu_s(xi):
     return np.interp(xi, [MU_S[0][0], MU_S[1][0]], [MU_S[0][1], MU_S[1][1]])
 
 
-@pytest.fixture(scope="module")
-def cycle():
-    # open to xi_M over 0.2 ms, dwell 0.5 ms, close to 0.1 xi_M over 0.2 ms
+def driven(needle: str, nozzle: str | None = None, **kwargs):
+    """The holes between an 80 MPa sac and a 5 MPa cylinder, the needle moved along the
+    position table ``needle`` (and the nozzle along ``nozzle``)."""
+    body = "" if nozzle is None else f"\n      nozzle: {{type: position_source, x: {nozzle}}}"
+    link = "" if nozzle is None else "\n      - [holes.body, nozzle.flange]"
     return run(f"""
     {CONSTANT_FLUID}
     components:
@@ -34,13 +36,19 @@ def cycle():
       holes:  {{type: nozzle_holes, n: 7, d: 0.14 mm, xi0: {XI0}, mu_d0: {MU_D0}, xi_M: {XIM},
                mu_dM: {MU_DM}, mu_s: {MU_S}, tau: {TAU}}}
       cyl:    {{type: pressure_source, p: 5 MPa}}
-      needle: {{type: position_source,
-               x: [[0, 0], [0.2 ms, {XIM}], [0.7 ms, {XIM}], [0.9 ms, {0.1 * XIM}]]}}
+      needle: {{type: position_source, x: {needle}}}{body}
     connections:
       - [sac.port, holes.a]
       - [holes.b, cyl.port]
-      - [holes.flange, needle.flange]
-    """, t_end=1.2e-3, dt=1e-6, rtol=1e-8)
+      - [holes.flange, needle.flange]{link}
+    """, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def cycle():
+    # open to xi_M over 0.2 ms, dwell 0.5 ms, close to 0.1 xi_M over 0.2 ms
+    return driven(f"[[0, 0], [0.2 ms, {XIM}], [0.7 ms, {XIM}], [0.9 ms, {0.1 * XIM}]]",
+                  t_end=1.2e-3, dt=1e-6, rtol=1e-8)
 
 
 def test_opening_follows_the_transient_curve(cycle):
@@ -73,21 +81,8 @@ def test_a_seated_needle_resets_the_history_however_it_shakes():
     there at 50 mm/s (50 times v_eps: opening and closing phases); the next opening starts again
     on the transient curve."""
     shake = ", ".join(f"[{0.6 + 0.01 * k} ms, {-1e-6 if k % 2 else -0.5e-6}]" for k in range(1, 21))
-    res = run(f"""
-    {CONSTANT_FLUID}
-    components:
-      sac:    {{type: pressure_source, p: 80 MPa}}
-      holes:  {{type: nozzle_holes, n: 7, d: 0.14 mm, xi0: {XI0}, mu_d0: {MU_D0}, xi_M: {XIM},
-               mu_dM: {MU_DM}, mu_s: {MU_S}, tau: {TAU}}}
-      cyl:    {{type: pressure_source, p: 5 MPa}}
-      needle: {{type: position_source,
-               x: [[0, 0], [0.2 ms, {XIM}], [0.3 ms, {XIM}], [0.45 ms, -1 um], [0.6 ms, -1 um],
-                   {shake}, [0.9 ms, {XIM}]]}}
-    connections:
-      - [sac.port, holes.a]
-      - [holes.b, cyl.port]
-      - [holes.flange, needle.flange]
-    """, t_end=0.9e-3, dt=1e-6, rtol=1e-8)
+    res = driven(f"[[0, 0], [0.2 ms, {XIM}], [0.3 ms, {XIM}], [0.45 ms, -1 um], [0.6 ms, -1 um], "
+                 f"{shake}, [0.9 ms, {XIM}]]", t_end=0.9e-3, dt=1e-6, rtol=1e-8)
     t, xi, mu = res.time, res["holes.xi"], res["holes.mu_h"]
     assert mu[np.searchsorted(t, 0.3e-3)] > 0.7  # the history of the first lift
     seated = (t > 0.47e-3) & (t < 0.8e-3)
@@ -213,21 +208,8 @@ def test_the_sine_of_d10_peaks_at_the_xi0_of_d12(p_rail):
 
 def test_holes_clearance_is_relative_to_the_nozzle():
     """Needle and nozzle moved together: the clearance, and so the coefficient, stays put."""
-    res = run(f"""
-    {CONSTANT_FLUID}
-    components:
-      sac:    {{type: pressure_source, p: 80 MPa}}
-      holes:  {{type: nozzle_holes, n: 7, d: 0.14 mm, xi0: {XI0}, mu_d0: {MU_D0}, xi_M: {XIM},
-               mu_dM: {MU_DM}, mu_s: {MU_S}, tau: {TAU}}}
-      cyl:    {{type: pressure_source, p: 5 MPa}}
-      needle: {{type: position_source, x: [[0, 100 um], [0.2 ms, 60 um]]}}
-      nozzle: {{type: position_source, x: [[0, 0], [0.2 ms, -40 um]]}}
-    connections:
-      - [sac.port, holes.a]
-      - [holes.b, cyl.port]
-      - [holes.flange, needle.flange]
-      - [holes.body, nozzle.flange]
-    """, t_end=0.2e-3, dt=1e-5, rtol=1e-8)
+    res = driven("[[0, 100 um], [0.2 ms, 60 um]]", nozzle="[[0, 0], [0.2 ms, -40 um]]",
+                 t_end=0.2e-3, dt=1e-5, rtol=1e-8)
     assert np.allclose(res["holes.xi"], 100e-6, atol=1e-12)
 
 

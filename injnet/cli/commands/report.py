@@ -31,7 +31,6 @@ from ...core.results import Results
 from ...io.destination import atomic, check_destination
 from ...io.plotting import check_columns, default_columns, panel_unit
 from ...io.results_file import FORMATS, circuit_of, load_results, split_header
-from ...schematic import svg
 
 #: a study's figures a sweep page draws by default (with every --metric column)
 _STUDY_DEFAULT = ("injected_mm3", "soi_us", "needle_lift_um")
@@ -140,6 +139,8 @@ def _runs_page(go, paths: list[Path], columns: Sequence[str] | None) -> tuple[st
         circuit = None
         parts.append(f"<p class='note'>no schematic or summary: {html.escape(err.message)}</p>")
     if circuit is not None:
+        from ...schematic import svg  # matplotlib: loaded only for a page that draws
+
         parts.append(f"<h2>Circuit</h2><div class='schematic'>{svg(circuit)}</div>")
         summaries = [(label, _summary(results)) for label, results in runs]
         if any(s is not None for _, s in summaries):
