@@ -359,7 +359,8 @@ class Circuit:
             if assembly is not None and isinstance(assembly.values.get(name), Table):
                 raise CircuitError(f"{flag} {key}: a time table in the circuit file; change it "
                                    "there")
-            own = [k.rpartition(".")[2] for k in self.parameters if k.startswith(owner + ".")]
+            # the subcircuit's own parameters and its parts', by their path inside it
+            own = [k[len(owner) + 1:] for k in self.parameters if k.startswith(owner + ".")]
             raise CircuitError(f"{flag} {key}: subcircuit '{owner}' has no parameter '{name}'"
                                f"{suggest(name, own)}")
         where = owner or key

@@ -81,6 +81,10 @@ def test_overrides_and_sweep_keys_are_dotted_paths(tree):
     assert res["twin.right.z.mdot"][0] < res["twin.left.z.mdot"][0]
     with pytest.raises(CircuitError, match=r"subcircuit 'twin' has no parameter 'd_bot'.*d_both"):
         injnet.simulate(circuit, overrides={"twin.d_bot": 1e-4})
+    # a parameter of a part inside: suggested by its path in the subcircuit, not its bare name
+    with pytest.raises(CircuitError, match=r"has no parameter 'p_strat' \(did you mean: "
+                                           r"left\.p_start"):
+        injnet.simulate(circuit, overrides={"twin.p_strat": 5e5})
 
 
 def test_an_include_cycle_is_named(tmp_path):
