@@ -11,6 +11,8 @@ from ...core.errors import InjnetError
 from ...solver.compiled import CompiledCircuits
 from .point import COMPILED_KEPT, Study, measure
 
+#: seconds a stopped sweep gives each terminated worker before it is killed
+STOP_WAIT = 5.0
 #: a local worker process's study and its compiled circuits, made by the pool's initializer
 _WORKER: dict[str, object] = {}
 
@@ -27,6 +29,7 @@ def local_rows(study: Study, points: Sequence[Mapping[str, object]], todo: Seque
                 jobs: int | None) -> Iterator[tuple[int, dict[str, object]]]:
     """(point index, measured row) as the runs finish on a pool of local processes."""
     pool = ProcessPoolExecutor(max_workers=jobs, initializer=_start_worker, initargs=(study,))
+    stopped = False
     try:
         futures = {pool.submit(_measure_in_worker, points[k]): k for k in todo}
         for future in as_completed(futures):
@@ -35,9 +38,18 @@ def local_rows(study: Study, points: Sequence[Mapping[str, object]], todo: Seque
         raise InjnetError("a worker process died (out of memory, or a crash in the solver); "
                           "the finished rows are kept") from None
     except (KeyboardInterrupt, GeneratorExit):  # Ctrl-C, SIGTERM, a failed write: the workers
-        # end with the study
-        for process in list((getattr(pool, "_processes", None) or {}).values()):
+        # end with the study, without waiting on the pool's own shutdown (its queue threads
+        # can wait forever on workers that were killed mid-task)
+        stopped = True
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        for process in processes:
             process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.join(timeout=STOP_WAIT)
+            if process.is_alive():
+                process.kill()
         raise
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if not stopped:
+            pool.shutdown(wait=True, cancel_futures=True)
