@@ -1,10 +1,13 @@
 """Regenerate docs/cycles.md: the four-cylinder system (models/common_rail_4cyl.yaml) run cycle
 by cycle to its periodic state, and a step of its rail-pressure setpoint, per crank angle
-(docs/figures/cycles_setpoint_step.png).
+(docs/figures/cycles_setpoint_step.png), and the per-cycle map over rail pressure and engine
+speed (``injnet sweep common_rail_4cyl --param p_set=... --param engine_speed=... --cycles N``).
 
 Run from the repository root: python docs/make_cycles.py [--save STATE.pkl | --resume
-STATE.pkl]   (about a minute and a half per engine cycle on two loaded cores: half an hour;
---save keeps the settled run, --resume takes it instead of settling again)
+STATE.pkl] [--no-map | --only-map]   (about 40 s per engine cycle on a quiet core, 45 cycles in
+all: half an hour on two cores; --save keeps the settled run, --resume takes it instead of
+settling again, --no-map leaves the map's section as it was, --only-map makes the map's section
+alone and leaves the rest of the page as it was)
 
 What it checks, and prints as PASS or FAIL in the page: the run settles (every state at the
 cycle boundary within 0.1 % of its scale of where it was a cycle before, as
@@ -16,31 +19,71 @@ within 0.5 MPa.
 
 from __future__ import annotations
 
+import csv
 import pickle
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 import injnet
 from injnet.analysis.cycles import CycleRun, run_cycles
+from injnet.core.units import to_si
 from injnet.solver.simulate import Resume
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / "docs" / "figures"
 MODEL = ROOT / "models" / "common_rail_4cyl.yaml"
-TOLERANCE, MAX_CYCLES = 1e-3, 10
+TOLERANCE, MAX_CYCLES = 1e-3, 16
 STEP_TO, STEP_CYCLES = 160e6, 6
 MEAN_WITHIN, QUANTITY_WITHIN = 0.5e6, 5e-3
+#: the map: setpoints x engine speeds, each point this many cycles from its own static start
+#: (up to 160 MPa: the injectors' control valves, 70 N of spring on the ball's seat, lift off on
+#: their own at about 178 MPa, where the standalone injector no longer starts closed)
+MAP_PRESSURES, MAP_SPEEDS, MAP_CYCLES = "100,130,160MPa", "1500,2500rpm", 5
+MAP_START = "## Map over rail pressure and engine speed"
 
 
-UNSETTLED = """\
-What keeps the run above 0.1 %: the nozzle holes' discharge coefficient `mu_h` of the
-injectors (D10-D13), a state with memory: it follows the needle's lift while the needle opens
-and holds its value while it closes, so while the needle sits on its seat it flickers between
-0 and about 0.01 on the needle's micro-motions on the seat (the opening and dwell phases
-switching over |dxi/dt| < v_eps), against a swing of 0.75 over the cycle. Seated, the nozzle
-passes nothing whatever its mu_h; the quantities and the rail repeat to the figures above."""
+def _loop_decay(spill: float) -> tuple[float, float, float]:
+    """The loop's expected settling: the PCV alone, fed the system's mean spill ``spill``
+    [m^3 per s at 1 bar] at two currents about the operating one, gives the valve's pressure
+    gain P = dp/di at that flow (its static characteristic, the model file's values). The valve
+    is much faster than the loop's integrator, so the rail follows dp = P di, and the PI's
+    di = -Kp (dp + I/Ti), dI/dt = dp, leave one slow mode: dI/dt = -(g/(1+g)) I/Ti with
+    g = Kp P. Returns P [Pa/A], g and the decay of that mode over one cycle."""
+    model = yaml.safe_load(MODEL.read_text())
+    parts = model["components"]
+    pcv = {k: v for k, v in parts["pcv"].items() if k != "type"}
+    kp = to_si(parts["pid"]["Kp"], "A/Pa")
+    ti = to_si(parts["pid"]["Ti"], "s")
+    setpoint = to_si(model["parameters"]["p_set"]["default"], "Pa")
+    rho = 830.0  # [kg/m^3] the reference density of the volumes at 1 bar, as the tables'
+    held = []
+    for current in (1.40, 1.50):
+        text = yaml.safe_dump({
+            "fluid": model["fluid"],
+            "components": {"feed": {"type": "flow_source", "mdot": float(spill * rho)},
+                           "rail": {"type": "chamber", "volume": "20 cm^3", "p0": setpoint},
+                           "pcv": {"type": "pressure_control_valve", **pcv,
+                                   "current": current},
+                           "tank": {"type": "tank", "p": "1 bar"}},
+            "connections": [["feed.port", "rail.port", "pcv.a"], ["pcv.b", "tank.port"]]})
+        with tempfile.TemporaryDirectory() as folder:
+            (Path(folder) / "pcv.yaml").write_text(text)
+            circuit = injnet.load_circuit(Path(folder) / "pcv.yaml")
+        held.append(injnet.simulate(circuit, t_end=0.02, initialize="steady")["rail.p"][-1])
+    gain = (held[1] - held[0]) / 0.10
+    g = kp * gain
+    return gain, g, float(np.exp(-60e-3 / ti * g / (1 + g)))
+
+
+def _measured_decay(run: CycleRun) -> float:
+    """The median ratio of one cycle's change to the one before, once the loop's slow mode is
+    all that is left (from the third cycle)."""
+    changes = [c.change for c in run.cycles[2:] if c.change]
+    return float(np.median([b / a for a, b in zip(changes, changes[1:])]))
 
 
 def _table(run: CycleRun) -> list[str]:
@@ -75,6 +118,11 @@ def _progress(cycle) -> None:
 
 
 def main() -> None:
+    if "--only-map" in sys.argv:
+        page = (ROOT / "docs" / "cycles.md").read_text()
+        head = page[:page.index(MAP_START)] if MAP_START in page else page + "\n"
+        (ROOT / "docs" / "cycles.md").write_text(head + "\n".join(_map()))
+        return
     compiled = injnet.compile(MODEL)
     circuit = compiled.bind()
     setpoint = float(circuit.value("p_set"))  # type: ignore[arg-type]
@@ -100,7 +148,16 @@ def main() -> None:
     checks.append((f"rail mean of the last step cycle within 0.5 MPa of {STEP_TO * 1e-6:g} MPa",
                    reached < MEAN_WITHIN, f"deviation {reached * 1e-6:.3f} MPa"))
     _figure(before, step.results, setpoint)
-    _page(settle, step, checks, compiled.model.x.numel())
+    previous = (ROOT / "docs" / "cycles.md").read_text() if (ROOT / "docs" / "cycles.md").exists() \
+        else ""
+    kept = previous[previous.index(MAP_START):] if MAP_START in previous else ""
+    spill = settle.cycles[-1].spill / 60e-3  # type: ignore[operator]
+    decay = (*_loop_decay(spill), _measured_decay(settle))
+    checks.append(("the loop settles as the valve's static characteristic predicts (decay a "
+                   "cycle within 15 %)", abs(decay[3] / decay[2] - 1) < 0.15,
+                   f"{decay[3]:.3f} measured, {decay[2]:.3f} predicted"))
+    _page(settle, step, checks, compiled.model.x.numel(), decay,
+          kept if "--no-map" in sys.argv else "\n".join(_map()))
     if not all(ok for _, ok, _ in checks):
         sys.exit(1)
 
@@ -143,7 +200,59 @@ def _figure(before, after, setpoint: float) -> None:
     plt.close(fig)
 
 
-def _page(settle: CycleRun, step: CycleRun, checks, states: int) -> None:
+def _map() -> list[str]:
+    """The map's section: ``injnet sweep ... --cycles`` run as a user runs it, its rows as a
+    table (the last cycle of each point)."""
+    from injnet.cli.main import main as cli
+
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder) / "map.csv"
+        print("the map:", flush=True)
+        if cli(["sweep", str(MODEL), "--param", f"p_set={MAP_PRESSURES}", "--param",
+                f"engine_speed={MAP_SPEEDS}", "--cycles", str(MAP_CYCLES), "--jobs", "2",
+                "--out", str(out)]):
+            raise SystemExit("the map's sweep failed")
+        with out.open(newline="") as handle:
+            rows = [row for row in csv.DictReader(handle) if not row.get("error")]
+    keys = ["p_set [MPa]", "engine_speed [rpm]", "rail_mean [MPa]", "rail_ripple [MPa]",
+            *(k for k in rows[0] if k.startswith("q_")), "pump [mm^3]", "spill [mm^3]",
+            "change [%]"]
+    names = {k: next((c for c in rows[0] if c.split(" [")[0] == k.split(" [")[0]), k)
+             for k in keys}
+    lines = [MAP_START, "",
+             f"`injnet sweep common_rail_4cyl --param p_set={MAP_PRESSURES} --param "
+             f"engine_speed={MAP_SPEEDS} --cycles {MAP_CYCLES}`: each point starts as the file "
+             "says (static start, the rail at its setpoint) and runs "
+             f"{MAP_CYCLES} engine cycles; the row is the last cycle's (volumes at 1 bar per "
+             "stroke; `change`: the cycle-to-cycle change at its end, as above, mostly the "
+             "loop's integrator still settling). The injectors' commands are the same times "
+             "at every speed (pilot and main). Up to 160 MPa: the injectors' control valves "
+             "(70 N of spring on the ball's seat) lift off on their own at about 178 MPa.", "",
+             "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    short = []
+    for row in rows:
+        lines.append("| " + " | ".join(_shown(row.get(names[k], "")) for k in keys) + " |")
+        setpoint, mean = float(row[names["p_set [MPa]"]]), float(row[names["rail_mean [MPa]"]])
+        if float(row[names["spill [mm^3]"]]) == 0 and abs(mean - setpoint) > MEAN_WITHIN * 1e-6:
+            short.append(f"{setpoint:g} MPa at {float(row[names['engine_speed [rpm]']]):g} rpm "
+                         f"(rail {mean:.4g} MPa)")
+    if short:
+        lines += ["", "Where the PCV spills nothing, all the pump delivers leaves through the "
+                  "injectors and the plunger's gap and the rail stays below its setpoint: "
+                  f"{'; '.join(short)}."]
+    return [*lines, ""]
+
+
+def _shown(text: str) -> str:
+    try:
+        return f"{float(text):.4g}"
+    except ValueError:
+        return text or "-"
+
+
+def _page(settle: CycleRun, step: CycleRun, checks, states: int,
+          decay: tuple[float, float, float, float], map_section: str) -> None:
+    gain, g, expected, measured = decay
     settle_steps = [c.steps for c in settle.cycles]
     lines = [
         "# The four-cylinder system cycle by cycle",
@@ -165,7 +274,6 @@ def _page(settle: CycleRun, step: CycleRun, checks, states: int) -> None:
         *_table(settle),
         "",
         str(settle.verdict()),
-        *([] if settle.settled else ["", UNSETTLED]),
         "",
         f"Integrator steps per cycle: {min(settle_steps)} to {max(settle_steps)}.",
         "",
@@ -182,13 +290,24 @@ def _page(settle: CycleRun, step: CycleRun, checks, states: int) -> None:
         "",
         "![setpoint step](figures/cycles_setpoint_step.png)",
         "",
+        "The loop's expected settling: the PCV alone, fed the same mean spill, holds "
+        f"{gain * 1e-6:.1f} MPa more per ampere: the static characteristic of the valve model "
+        "at that flow, with the ball lifted (the pressure and jet forces on it), not the "
+        "magnet's force over the seat bore of a closed seat, k_F/A_s. The valve follows the "
+        "current far faster than the PI's "
+        f"integrator moves, so one slow mode is left, decaying at (g/(1+g))/Ti with g = Kp "
+        f"dp/di = {g:.3f}: by {expected:.2f} over a 60 ms cycle. Measured, the cycle-to-cycle "
+        f"change falls by {measured:.2f} a cycle (median from the third cycle of the run to "
+        "the periodic state; a prediction, nothing tuned to it).",
+        "",
         "## Checks",
         "",
         *[f"- {'PASS' if ok else 'FAIL'}: {what} ({figure})" for what, ok, figure in checks],
         "",
+        map_section,
     ]
     (ROOT / "docs" / "cycles.md").write_text("\n".join(lines))
-    print("\n".join(lines[-len(checks) - 1:]))
+    print("\n".join(lines[-len(checks) - 2:-1]))
 
 
 if __name__ == "__main__":
