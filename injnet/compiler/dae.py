@@ -35,6 +35,7 @@ from ..core.errors import CircuitError, StructureError
 from ..core.ports import OUTPUT, SIGNAL, Port
 from .graph import Node, connection_sets, signal_units
 from .index import reduce_index
+from .ordering import solver_order
 from .pantelides import Singular, reduce_generally
 from .structure import Circuitry, check_index_one, explain, singular_block
 
@@ -106,6 +107,11 @@ class Model:
 #: the magnitude of a signal by its unit (its absolute tolerance where it is solved for)
 _NOMINAL = {"Pa": 1e7, "kg/s": 1e-2, "m^3/s": 1e-5, "m": 1e-4, "m/s": 1.0, "N": 1e2, "V": 10.0,
             "A": 1.0}
+
+
+def _reordered(column: ca.SX, order: list[int]) -> ca.SX:
+    """The entries of ``column`` in ``order`` (an empty column stays as it is)."""
+    return column[order] if column.numel() else column
 
 
 def _vec(items: list[ca.SX]) -> ca.SX:
@@ -553,6 +559,12 @@ class _Builder:
         if block is not None:
             raise self._refusal(Singular(([origins[e] for e in block[0]], []),
                                          ([], [z_list[k].name() for k in block[1]])), square=True)
+        # the order the integrator's sparse LU factorizes with the least fill
+        xs, zs, rows = solver_order(_vec(states), _vec(z_list), _vec(ode), _vec(alg))
+        states, ode = [states[i] for i in xs], [ode[i] for i in xs]
+        z_list, alg = [z_list[i] for i in zs], [alg[i] for i in rows]
+        x, x0, start_of_x = _vec(states), _reordered(x0, xs), _reordered(start_of_x, xs)
+        guesses = _reordered(guesses, zs)
         index = {s.name(): i for i, s in enumerate(states)}
         x_nominal = np.array([self.state_nominal[s.name()] for s in states])
         # 0: taken from the magnitude of the start value by the solver (as for states)
