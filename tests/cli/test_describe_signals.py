@@ -23,3 +23,11 @@ def test_describe_a_name_that_is_a_fluid_and_a_block_shows_both(capsys):
     out = capsys.readouterr().out
     assert out.startswith("fluid constant:") and "bulk_modulus" in out
     assert "and the component type constant:" in out and "signal out" in out
+
+
+def test_a_block_without_variables_of_its_own_is_not_called_an_assembly(capsys):
+    assert main(["describe", "sine"]) == 0
+    out = capsys.readouterr().out
+    assert "frequency      [Hz] frequency" in out and "assembly" not in out
+    assert main(["describe", "pressure_control_valve"]) == 0
+    assert "an assembly: its parts' results" in capsys.readouterr().out

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 
+from ...core.assembly import Assembly
 from ...core.circuit import Circuit
 from ...core.component import component_type, component_types
 from ...core.display import shown
@@ -65,10 +66,12 @@ def run(args: argparse.Namespace) -> int:
             if port.domain.through else ""
         opt = " (optional)" if port.optional else ""
         print(f"  {name:14s} {port.domain.name}: {across}{through} — {port.description}{opt}")
-    if choices or not {**cls.states, **cls.variables, **cls.unknowns}:
+    if issubclass(cls, Assembly):
         print("an assembly: its parts' results are columns <name>.<part>.<variable> "
               "(injnet draw --expand shows the parts)")
         return 0
+    if not {**cls.states, **cls.variables, **cls.unknowns}:
+        return 0  # a block whose only results are its ports' (a signal source, a gain)
     print("variables (result columns <name>.<variable>):")
     for name, var in {**cls.states, **cls.variables, **cls.unknowns}.items():
         label = name if var.indices is None else f"{name}[k]"
