@@ -34,7 +34,7 @@ from . import idas
 from .evaluate import evaluate
 from .recent import Recent
 from .scaled import ScaledDae
-from .steady import MOVING_AFTER, OperatingPoint, Point
+from .steady import OperatingPoint, Point
 
 STARTS_KEPT = 64  # starts kept per model and mode, by the numbers they take (_FrozenInputs)
 
@@ -300,10 +300,7 @@ class SteadyStart(Start):
         return _FrozenInputs(self.dae, list(self._point.equations))
 
     def _solved(self, x: np.ndarray, z: np.ndarray, q: np.ndarray) -> Point:
-        # the drift that says whether an input moves the point is taken at t_seg 0 and 1e-9
-        after = q.copy()
-        after[self.dae.np] = MOVING_AFTER
-        key = self._inputs.key(x, z, q, after)
+        key = self._inputs.key(x, z, q, *self._point.drift_inputs(q))
         point = self._known.get(key)
         if point is None:
             point = self._point.solve(x, z, q)

@@ -153,17 +153,25 @@ class OperatingPoint:
             point.moving = self._moving(y, q, unknowns, sub)
         return point
 
+    def drift_inputs(self, q: np.ndarray) -> list[np.ndarray]:
+        """The parameters the drift of a solved point is taken with (``Point.moving``): ``q``
+        with the inputs' pieces just before and just after t = 0 (segment times 0 and
+        ``MOVING_AFTER``)."""
+        out = []
+        for t_seg in (0.0, MOVING_AFTER):
+            qq = q.copy()
+            qq[self.dae.np] = t_seg
+            out.append(qq)
+        return out
+
     def _moving(self, y: np.ndarray, q: np.ndarray, unknowns: np.ndarray,
                 J: sparse.csc_matrix) -> list[int]:
         """The states an input moves at t = 0 (the first two time derivatives of the rows, at
         the inputs' pieces just before and just after t = 0), largest first."""
         _, moving, _ = self._functions
-        dae = self.dae
         found: dict[int, float] = {}
         scale = np.asarray(abs(J).sum(axis=1)).ravel() + 1.0
-        for t_seg in (0.0, MOVING_AFTER):
-            qq = q.copy()
-            qq[dae.np] = t_seg
+        for qq in self.drift_inputs(q):
             (first, second), _ = evaluate(moving, [0.0, y, qq], [0, 1])
             # the shift of the equilibrium over a millisecond: -J^-1 (F_t t + F_tt t^2 / 2)
             drift = (first.ravel() * 1e-3 + second.ravel() * 0.5e-6)[unknowns]
