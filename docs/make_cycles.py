@@ -31,6 +31,7 @@ import yaml
 import injnet
 from injnet.analysis.cycles import CycleRun, run_cycles
 from injnet.core.units import to_si
+from injnet.io.yaml_loader import parse_circuit
 from injnet.solver.simulate import Resume
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -70,9 +71,7 @@ def _loop_decay(spill: float) -> tuple[float, float, float]:
                                    "current": current},
                            "tank": {"type": "tank", "p": "1 bar"}},
             "connections": [["feed.port", "rail.port", "pcv.a"], ["pcv.b", "tank.port"]]})
-        with tempfile.TemporaryDirectory() as folder:
-            (Path(folder) / "pcv.yaml").write_text(text)
-            circuit = injnet.load_circuit(Path(folder) / "pcv.yaml")
+        circuit = parse_circuit(text, "<the PCV alone>")
         held.append(injnet.simulate(circuit, t_end=0.02, initialize="steady")["rail.p"][-1])
     gain = (held[1] - held[0]) / 0.10
     g = kp * gain
