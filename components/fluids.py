@@ -117,10 +117,10 @@ class ISO4113(Fluid):
 
     def rho(self, p: ca.SX) -> ca.SX:
         """The D17 density fit [kg/m^3]."""
-        return _fit(self._of_temperature()["rho"], p)
+        return _fit(self._of_temperature(storage=False)["rho"], p)
 
     def E(self, p: ca.SX) -> ca.SX:  # noqa: N802
-        return _fit(self._of_temperature()["E"], ca.fmax(p, _P_LOW)) * 1e6
+        return _fit(self._of_temperature(storage=False)["E"], ca.fmax(p, _P_LOW)) * 1e6
 
     def rho_storage(self, p: ca.SX) -> ca.SX:
         return ca.exp(self.log_rho_storage(p))
@@ -136,19 +136,25 @@ class ISO4113(Fluid):
                 + ca.fmin(p - _LAW_P[0], 0) * below + ca.fmax(p - _LAW_P[1], 0) * above)
 
     def nu(self, p: ca.SX) -> ca.SX:
-        n1, n2, n3 = self._of_temperature()["nu"]
+        n1, n2, n3 = self._of_temperature(storage=False)["nu"]
         return (n1 + n2 * _power(ca.fmax(p / _BAR, 1e-3), n3)) * _MM2_S
 
     def p_v(self) -> ca.SX:
         return self.sym["vapour_pressure"]
 
-    def _of_temperature(self) -> dict:
-        """The parts that depend on T alone, built from the temperature symbol once."""
+    def _of_temperature(self, storage: bool = True) -> dict:
+        """The parts that depend on T alone, built from the temperature symbol once: the
+        tables of D17–D19, and with ``storage`` the storage law's parts too (they take a fit,
+        made only where a model needs them: a density at 1 bar does not)."""
         T = self.sym["temperature"]
-        cached = self.__dict__.get("_temperature_parts")
-        if cached is None or cached[0] is not T:
-            cached = self.__dict__["_temperature_parts"] = (T, _temperature_parts(T))
-        return cached[1]
+        known = self.__dict__
+        if known.get("_tables", (None,))[0] is not T:
+            known["_tables"] = (T, _temperature_tables(T))
+            known.pop("_temperature_parts", None)
+        tables = known["_tables"][1]
+        if storage and "_temperature_parts" not in known:
+            known["_temperature_parts"] = _temperature_parts(T, tables)
+        return known["_temperature_parts"] if storage else tables
 
 
 def _table(coefficients: tuple, T):
@@ -169,10 +175,15 @@ def _power(base, exponent):
     return ca.exp(exponent * ca.log(base))
 
 
-def _temperature_parts(T: ca.SX) -> dict:
-    """K_i(T) of D17–D19, ln rho_D17(1 bar), the storage series' coefficients in x and its
-    slopes d/dp = 1/E at the ends of its range, the constants of the cavitation ramp."""
-    parts = {"rho": _table(_K_RHO, T), "E": _table(_K_E, T), "nu": _table(_K_NU, T)}
+def _temperature_tables(T: ca.SX) -> dict:
+    """K_i(T) of D17–D19."""
+    return {"rho": _table(_K_RHO, T), "E": _table(_K_E, T), "nu": _table(_K_NU, T)}
+
+
+def _temperature_parts(T: ca.SX, tables: dict) -> dict:
+    """The ``tables`` of T with ln rho_D17(1 bar), the storage series' coefficients in x and
+    its slopes d/dp = 1/E at the ends of its range, the constants of the cavitation ramp."""
+    parts = dict(tables)
     a = _storage_coefficients()
     y = (2 * T - sum(_LAW_T)) / (_LAW_T[1] - _LAW_T[0])
     series = np.empty(a.shape[1], dtype=object)  # object array: CasADi entries for polyval

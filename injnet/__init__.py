@@ -13,7 +13,7 @@ import logging  # noqa: I001  (the package imports below keep their order: compo
 from . import components  # noqa: E402,F401,I001  (registers the component library)
 from ._version import __version__
 from .api import compile, load_circuit, simulate  # noqa: A004
-from .compiler.dae import Model, compile_circuit
+from .compiler.model import Model
 from .core.circuit import Circuit
 from .core.errors import CircuitError, InjnetError, SolverError, StructureError
 from .solver.compiled import CompiledCircuit
@@ -33,8 +33,9 @@ __all__ = [
 # quiet unless the application asks: the CLI prints the "injnet" logger's lines on stderr
 logging.getLogger("injnet").addHandler(logging.NullHandler())
 
-#: names of the analyses, imported when first used (a run does not wait for them)
-_LATER = {"LinearModel": "analysis.linear", "Mode": "analysis.linear",
+#: names of the analyses and the compiler, imported when first used (a run that loads its
+#: model from the cache does not wait for them)
+_LATER = {"compile_circuit": "compiler.dae", "LinearModel": "analysis.linear", "Mode": "analysis.linear",
           "linearize": "analysis.linear", "FitResult": "analysis.fit", "fit": "analysis.fit"}
 
 

@@ -39,7 +39,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ..compiler.dae import Model
+from ..compiler.model import Model
 from ..core.circuit import Circuit
 from ..core.errors import CircuitError, SolverError, suggest
 from ..core.units import to_si

@@ -2,32 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import networkx as nx
 
 from ..core.circuit import Circuit
 from ..core.errors import CircuitError, suggest
-from ..core.ports import INPUT, OUTPUT, SIGNAL, Domain, Port
+from ..core.ports import INPUT, OUTPUT, SIGNAL, Port
 from ..core.units import same_dimension
-
-PortRef = tuple[str, str]  # (component name, port name)
-
-
-@dataclass
-class Node:
-    """One connection set: its ports, its domain, and a readable name (its first port)."""
-
-    index: int
-    domain: Domain
-    ports: list[PortRef]
-
-    @property
-    def name(self) -> str:
-        return ".".join(self.ports[0])
-
-    def describe(self) -> str:
-        return "[" + ", ".join(".".join(p) for p in self.ports) + "]"
+from .model import Node, PortRef
 
 
 def _resolve(circuit: Circuit, text: str, where: str | None) -> tuple[PortRef, Port]:

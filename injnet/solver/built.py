@@ -35,13 +35,13 @@ from pathlib import Path
 
 import casadi as ca
 
-from ..compiler.dae import Model, compile_circuit
+from ..compiler.model import Model
 from ..core.circuit import Circuit
 from . import cache
 from .config import RunConfig
 from .scaled import ScaledDae
 
-FORMAT = "1"  # bumped when what is stored changes
+FORMAT = "2"  # bumped when what is stored changes (2: Model in compiler.model)
 #: [s] a model whose build (DAE and scaled DAE) took less than this is not stored
 KEEP_AFTER = 0.5
 
@@ -63,6 +63,10 @@ def model(circuit: Circuit, config: RunConfig) -> Model:
                         path.name, type(err).__name__)
     elif why != "missing":
         log.warning("the kept model %s is not verified (%s): it is built anew", path.name, why)
+    # the compiler (with its graph and sparse-matrix libraries) is imported only to build:
+    # a process that loads its model never needs it
+    from ..compiler.dae import compile_circuit
+
     began = time.perf_counter()
     built = compile_circuit(circuit)
     ScaledDae(built).identity()  # made once per model and kept with it (the library's key)
@@ -73,7 +77,7 @@ def model(circuit: Circuit, config: RunConfig) -> Model:
 
 def key(circuit: Circuit) -> str:
     """The key of ``circuit``'s model: its structure and the code that builds it."""
-    return cache.key(FORMAT, ca.__version__, sys.version, _code(), *_plugin_code(circuit),
+    return cache.key(FORMAT, ca.__version__, sys.version, code_digest(), *_plugin_code(circuit),
                      repr(circuit.structure()))
 
 
@@ -97,7 +101,7 @@ def _store(built: Model, folder: Path, name: str, log: logging.Logger) -> None:
 
 
 @functools.cache
-def _code() -> str:
+def code_digest() -> str:
     """A digest of every source file of injnet (with its component library)."""
     roots = [Path(__file__).resolve().parents[1]]  # the injnet package, found without importing it
     roots += [Path(p) for p in getattr(sys.modules.get("injnet.components"), "__path__", [])]

@@ -41,8 +41,9 @@ import filelock
 
 SUFFIX = ".dll" if sys.platform == "win32" else ".so"
 DIGEST = ".sha256"
-#: the built models kept beside the libraries (``built``), and their files being written
-MODEL_SUFFIX, PARTIAL_SUFFIX = ".model", ".part"
+#: the built models and the starts kept beside the libraries (``built``, ``kept_starts``), and
+#: their files being written
+MODEL_SUFFIX, START_SUFFIX, PARTIAL_SUFFIX = ".model", ".start", ".part"
 LOCK_TIMEOUT = 1800.0  # [s] longest wait for another process's compile of the same library
 
 log = logging.getLogger("injnet")
@@ -214,8 +215,8 @@ def entries(folder: Path, suffix: str = SUFFIX) -> list[Path]:
 
 
 def clear(folder: Path) -> tuple[int, int]:
-    """Remove every library, kept model, digest, lock and unfinished build; returns
-    (libraries, bytes) removed (the bytes of the models included).
+    """Remove every library, kept model and start, digest, lock and unfinished build; returns
+    (libraries, bytes) removed (the bytes of the models and starts included).
 
     A process that has a library loaded keeps using it (the file is unlinked, not changed).
     """
@@ -223,11 +224,12 @@ def clear(folder: Path) -> tuple[int, int]:
     if not folder.is_dir():
         return 0, 0
     for path in folder.iterdir():
-        if path.suffix in (SUFFIX, MODEL_SUFFIX):
+        if path.suffix in (SUFFIX, MODEL_SUFFIX, START_SUFFIX):
             count += path.suffix == SUFFIX
             size += path.lstat().st_size
         if path.is_dir() and not path.is_symlink() and path.suffix == ".build":
             shutil.rmtree(path, ignore_errors=True)
-        elif path.suffix in (SUFFIX, MODEL_SUFFIX, DIGEST, PARTIAL_SUFFIX, ".lock"):
+        elif path.suffix in (SUFFIX, MODEL_SUFFIX, START_SUFFIX, DIGEST, PARTIAL_SUFFIX,
+                             ".lock"):
             path.unlink(missing_ok=True)
     return count, size

@@ -27,7 +27,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..compiler.dae import Model
+from ..compiler.model import Model
 from ..core.circuit import Circuit
 from ..core.errors import CircuitError, InjnetError, RunSettingError
 from ..core.results import Results

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..compiler.dae import Model
+from ..compiler.model import Model
 from .evaluate import evaluate
 
 RESIDUAL_IN = ["t", "x", "z", "p", "u"]

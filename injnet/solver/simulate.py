@@ -13,6 +13,7 @@ integrates the derivatives of chosen result columns by chosen parameters.
 
 from __future__ import annotations
 
+import logging
 import math
 import re
 import time as _time
@@ -22,17 +23,17 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..compiler.dae import Model
+from ..compiler.model import Model
 from ..core.errors import CircuitError, NotSupported, SolverError
 from ..core.results import Results
-from . import codegen, idas
+from . import cache, codegen, idas, kept_starts
 from .config import RunConfig, or_environment
 from .evaluate import evaluate
 from .recent import Recent
 from .scaled import ScaledDae
 from .segments import Failure, Segment, piecewise, segments
 from .sensitivity import Sensitivities
-from .start import START_MODES, Start
+from .start import START_MODES, STARTS_KEPT, Start
 
 DEFAULT_POINTS = 500
 #: integrators kept per model (one per segment grid and tolerance; a sweep of a drive time
@@ -141,7 +142,10 @@ class Simulator:
             if mode not in START_MODES:
                 raise CircuitError(f"initialize: '{mode}' is not a start mode (one of "
                                    f"{', '.join(START_MODES)})")
-            self._starts[mode] = START_MODES[mode](self.dae)
+            config = self.config
+            kept = kept_starts.on_disk(self.dae, mode, STARTS_KEPT, cache.usable(config.cache),
+                                       logging.getLogger(config.log))
+            self._starts[mode] = START_MODES[mode](self.dae, kept)
         return self._starts[mode]
 
     def sensitivities(self, parameters: Sequence[str], outputs: Sequence[str]) -> Sensitivities:

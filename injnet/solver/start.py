@@ -32,7 +32,7 @@ import numpy as np
 from ..core.errors import NotSupported, SolverError
 from . import idas
 from .evaluate import evaluate
-from .recent import Recent
+from .kept_starts import KeptStarts
 from .scaled import ScaledDae
 from .steady import OperatingPoint, Point
 
@@ -40,12 +40,14 @@ STARTS_KEPT = 64  # starts kept per model and mode, by the numbers they take (_F
 
 
 class Start:
-    """A start mode for one scaled DAE; made once per simulator and mode, reused by its runs."""
+    """A start mode for one scaled DAE; made once per simulator and mode, reused by its runs.
+    The modes that solve keep their starts in ``kept`` (by default in memory only)."""
 
     name: ClassVar[str] = ""
 
-    def __init__(self, dae: ScaledDae) -> None:
+    def __init__(self, dae: ScaledDae, kept: KeptStarts | None = None) -> None:
         self.dae = dae
+        self._known = kept if kept is not None else KeptStarts(STARTS_KEPT)
 
     def states(self, x: np.ndarray, z: np.ndarray, q: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray]:
@@ -126,17 +128,14 @@ class StaticStart(Start):
     STEPS = 20000
     SETTLED = 1e-6  # [m/s] the largest speed left at the end
 
-    def __init__(self, dae: ScaledDae) -> None:
-        super().__init__(dae)
+    def __init__(self, dae: ScaledDae, kept: KeptStarts | None = None) -> None:
+        super().__init__(dae, kept)
         m = dae.model
         self.relaxing = bool(m.mechanical) and dae.start_of_x is not None
         self.electric = np.array(m.electric, dtype=int) if m.x.numel() else np.zeros(0, int)
         self.active = self.relaxing or bool(len(self.electric))
         self._point = OperatingPoint(dae)
         self._velocities = [j for _, j in m.mechanical]
-        #: (equilibrium states, its algebraic values, the consistent ones at the start, the
-        #: states at electric rest before it) by the numbers the relaxation takes
-        self._known: Recent[bytes, tuple[np.ndarray, ...]] = Recent(STARTS_KEPT)
         self._integrators: dict[int, ca.Function] = {}
 
     @functools.cached_property
@@ -190,6 +189,8 @@ class StaticStart(Start):
         return x_eq.copy(), z_eq.copy()
 
     def _settled(self, x: np.ndarray, z: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(equilibrium states, its algebraic values, the consistent ones at the start, the
+        states at electric rest before it), kept by the numbers the relaxation takes."""
         key = self._inputs.key(x, z, q)
         known = self._known.get(key)
         if known is None:
@@ -289,30 +290,31 @@ class SteadyStart(Start):
 
     name = "steady"
 
-    def __init__(self, dae: ScaledDae) -> None:
-        super().__init__(dae)
+    def __init__(self, dae: ScaledDae, kept: KeptStarts | None = None) -> None:
+        super().__init__(dae, kept)
         self._point = OperatingPoint(dae)
-        #: the points by the numbers the search takes
-        self._known: Recent[bytes, Point] = Recent(STARTS_KEPT)
 
     @functools.cached_property
     def _inputs(self) -> _FrozenInputs:
         return _FrozenInputs(self.dae, list(self._point.equations))
 
     def _solved(self, x: np.ndarray, z: np.ndarray, q: np.ndarray) -> Point:
+        """The operating point, kept (its states and algebraic values) by the numbers the
+        search takes."""
         key = self._inputs.key(x, z, q, *self._point.drift_inputs(q))
-        point = self._known.get(key)
-        if point is None:
-            point = self._point.solve(x, z, q)
-            if not point.converged:
-                raise SolverError("steady start: " + no_rest(self.dae, point, q))
-            if point.moving:
-                name = self.dae.model.x_names[point.moving[0]] if self.dae.model.x.numel() \
-                    else "the circuit"
-                raise SolverError(f"steady start: no steady state: {name} cannot settle, an "
-                                  "input still moves it at t = 0 (a clock-driven source: a cam, "
-                                  "a ramp, a time table); start 'static' or 'given' instead")
-            self._known.put(key, point)
+        known = self._known.get(key)
+        if known is not None:
+            return Point(*known, converged=True)
+        point = self._point.solve(x, z, q)
+        if not point.converged:
+            raise SolverError("steady start: " + no_rest(self.dae, point, q))
+        if point.moving:
+            name = self.dae.model.x_names[point.moving[0]] if self.dae.model.x.numel() \
+                else "the circuit"
+            raise SolverError(f"steady start: no steady state: {name} cannot settle, an "
+                              "input still moves it at t = 0 (a clock-driven source: a cam, "
+                              "a ramp, a time table); start 'static' or 'given' instead")
+        self._known.put(key, (point.x, point.z))
         return point
 
     def states(self, x: np.ndarray, z: np.ndarray, q: np.ndarray

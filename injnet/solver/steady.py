@@ -28,11 +28,14 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from types import ModuleType
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
-import scipy.sparse as sparse
-import scipy.sparse.linalg as splinalg
+
+if TYPE_CHECKING:  # scipy's sparse matrices are imported by the first solve (``_sparse``):
+    import scipy.sparse as sparse  # a run whose start is kept on disk never needs them
 
 from ..core.errors import SolverError
 from .evaluate import evaluate
@@ -126,7 +129,7 @@ class OperatingPoint:
         residual, _, (rows, colind) = self._functions
         (F, values), _ = evaluate(residual, [0.0, y, q], [0, 1])
         n = len(y)
-        J = sparse.csc_matrix((values.ravel(), rows, colind), shape=(n, n))
+        J = _sparse().csc_matrix((values.ravel(), rows, colind), shape=(n, n))
         return F.ravel(), J
 
     def solve(self, x: np.ndarray, z: np.ndarray, q: np.ndarray,
@@ -322,7 +325,7 @@ class _Search:
             return y, False
         speed = np.asarray(abs(J).sum(axis=1)).ravel()[self.mass > 0]
         shortest = delta = FIRST_STEP / max(float(np.max(speed, initial=0.0)), 1.0)
-        mass = sparse.diags(self.mass)
+        mass = _sparse().diags(self.mass)
         norm = best = self._norm(F)
         since_best = 0
         for _ in range(CONTINUATION_STEPS):
@@ -363,7 +366,15 @@ def _solve(A: sparse.csc_matrix, b: np.ndarray) -> np.ndarray:
     """A x = b by sparse LU; RuntimeError when A is singular or the solution is not finite."""
     if A.shape[0] == 0:
         return np.zeros(0)
-    out = splinalg.splu(A).solve(b)
+    out = _sparse().linalg.splu(A).solve(b)
     if not np.all(np.isfinite(out)):
         raise RuntimeError("singular")
     return out
+
+
+def _sparse() -> ModuleType:
+    """scipy.sparse with its linalg, imported when first needed (a sixth of a warm run's
+    start-up)."""
+    import scipy.sparse.linalg
+
+    return scipy.sparse

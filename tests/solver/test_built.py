@@ -35,7 +35,7 @@ def test_a_warm_process_loads_the_model_and_gets_the_same_bits(kept, monkeypatch
     def no_build(circuit):
         raise AssertionError("the kept model was built again")
 
-    monkeypatch.setattr(built, "compile_circuit", no_build)
+    monkeypatch.setattr("injnet.compiler.dae.compile_circuit", no_build)
     warm = _run(kept)
     assert same(cold, warm)
     # other numbers for the same structure: the loaded model takes them

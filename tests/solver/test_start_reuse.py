@@ -50,7 +50,7 @@ def model():
 @pytest.mark.parametrize("mode, solve", [("static", (StaticStart, "_settle")),
                                          ("steady", (OperatingPoint, "solve"))])
 def test_a_start_is_solved_again_only_where_the_circuit_at_t0_changes(model, mode, solve,
-                                                                        monkeypatch):
+                                                                        monkeypatch, tmp_path):
     owner, name = solve
     solves = []
     original = getattr(owner, name)
@@ -60,7 +60,8 @@ def test_a_start_is_solved_again_only_where_the_circuit_at_t0_changes(model, mod
         return original(self, *args, **kwargs)
 
     monkeypatch.setattr(owner, name, counted)
-    sim = Simulator(model, injnet.RunConfig(machine_code=False))
+    # a cache folder of its own: no start kept on disk by an earlier run (kept_starts)
+    sim = Simulator(model, injnet.RunConfig(machine_code=False, cache=tmp_path))
     counts, results = [], []
     for overrides in RUNS:
         results.append(sim.run(1e-3, 1e-4, 1e-8, overrides, initialize=mode))
@@ -77,7 +78,8 @@ def test_a_start_is_solved_again_only_where_the_circuit_at_t0_changes(model, mod
         t_start = overrides.get("drive.t_start", 0.2e-3)
         moved = res.time[np.argmax(np.abs(res["body.x"] - res["body.x"][0]) > 1e-9)]
         assert t_start < moved <= t_start + 1e-4
-        fresh = Simulator(model, injnet.RunConfig(machine_code=False)).run(
+        fresh = Simulator(model, injnet.RunConfig(machine_code=False,
+                                                  cache=tmp_path / "fresh")).run(
             1e-3, 1e-4, 1e-8, overrides, initialize=mode)
         for column in res.columns:
             np.testing.assert_allclose(res[column], fresh[column], rtol=1e-12, atol=1e-300,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from ...compiler.dae import structural_findings
 from ..options import FILE_HELP, hierarchy, load
 
 
@@ -16,6 +15,8 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ...compiler.dae import structural_findings  # the compiler itself, only for this command
+
     circuit = load(args.file)
     found = structural_findings(circuit)
     if found.refusal is not None:

@@ -10,7 +10,6 @@ import numpy as np
 from ...analysis.cycles import cycle_time
 from ...analysis.metrics import FUNCTIONS, parse_metric
 from ...api import split_overrides
-from ...compiler.dae import compile_circuit
 from ...core.errors import InjnetError, suggest
 from ...io.shipped import circuit_file
 from ..options import (
@@ -65,6 +64,8 @@ def _metrics(circuit, texts: Sequence[str] | None, fixed: dict[str, str]):
         raise InjnetError(f"--metric {twice[0]} is given twice")
     if not metrics:
         return []
+    from ...compiler.dae import compile_circuit  # the symbolic model alone, not its library
+
     model = compile_circuit(circuit.with_overrides(split_overrides(circuit, fixed)))
     units = dict(zip(model.y_names, model.y_units))
     return [m.bind(units) for m in metrics]
