@@ -71,10 +71,22 @@ class Pipe(Component):
     c = c_l / sqrt(1 + K_p (E_l/E_p)(d/t)). Rigid wall when the thickness is left out.
     Single phase: not valid with cavitation.
 
+    With ``cell_damping`` beta > 0, a numerical viscosity nu_a = beta c0 dx (c0 the wave speed
+    at p0) damps the waves the cells cannot resolve: a viscous pressure q_k = beta c0
+    (mdot[k-1] - mdot[k]) / A at every inner point adds to p_k in the segments' momentum (q = 0
+    at the ends, on the ports' nodes; q vanishes in steady flow and only takes energy). A wave
+    of wavenumber k_w then decays at (2 beta c0 / dx) sin^2(k_w dx / 2) more: the highest mode
+    of the grid, which rings at about c/(pi dx) and which the continuous line does not have, at
+    2 beta c0 / dx (beta = 0.05 on 20 mm cells: 0.15 ms), a line's fundamental at about
+    beta c0 dx k_w^2 / 2 (a few per second), which vanishes as the cells shrink. Without it
+    the cell modes of a steady-friction line decay over tens of milliseconds (damping ratios
+    near 1e-4), and an integrator follows them long after the flow that excited them stopped.
+
     Parameters: L [m] length, d [m] inner diameter, N [1] segments, wall_thickness [m]
     (optional), E_wall [Pa] Young's modulus (steel), poisson [1] Poisson ratio (steel),
     p0 [Pa] initial pressure, mdot0 [kg/s] initial mass flow a -> b in every segment,
-    unsteady_friction [1] 1 to add Zielke's frequency-dependent friction (default 0).
+    unsteady_friction [1] 1 to add Zielke's frequency-dependent friction (default 0),
+    cell_damping [1] beta of the numerical viscosity of the cells (default 0: none).
     Ports: a, b (hydraulic).
     Unknowns: p[k] [Pa] pressure at point k = 0..N (0 at a, N at b).
     States: m[k] [kg] mass of inner cell k = 1..N-1, mdot[j] [kg/s] mass flow of segment
@@ -99,6 +111,9 @@ class Pipe(Component):
     mdot0 = Parameter("kg/s", "initial mass flow a -> b", default=0.0)
     unsteady_friction = Parameter("1", "1: add Zielke's frequency-dependent (unsteady) "
                                   "friction", default=0.0, choices=(0.0, 1.0), structural=True)
+    cell_damping = Parameter("1", "numerical viscosity beta c0 dx of the cells, beta (0: none; "
+                             "0.05 damps the cell modes in a few periods)", default=0.0, min=0,
+                             max=1, structural=True)
     p = Unknown("Pa", "pressure at point k (0 at a, N at b)", nominal=1e7, start="p0",
                 indices="0..N")
     m = State("kg", "fluid mass of inner cell k", nominal=0.0, indices="1..N-1")
@@ -149,10 +164,17 @@ class Pipe(Component):
             s.residual(fluid.storage_residual(s.m[k], volume(dx, p[k]), p[k]))
             s.der.m[k] = mdot[k - 1] - mdot[k]
         history = ("w1", "w2", "w3", "w4", "w5") if s.unsteady_friction else ()
+        q = [0] * (n + 1)  # the viscous pressures of the inner points (cell_damping)
+        if s.cell_damping and n > 1:
+            # c0^2 = 1 / (rho (1/E + wall compliance)) at p0: D15's wave speed
+            c0 = 1 / ca.sqrt(fluid.rho(s.p0) * (1 / fluid.E(s.p0) + compliance))
+            for k in range(1, n):
+                q[k] = s.cell_damping * c0 * (mdot[k - 1] - mdot[k]) / area
         for j in range(n):
             p_mean = (p[j] + p[j + 1]) / 2
             rho, nu = fluid.rho(p_mean), fluid.nu(p_mean)
-            accelerating = area * (p[j] - p[j + 1]) / dx - wall_friction(mdot[j], rho, nu, s.d, area)
+            accelerating = area * (p[j] + q[j] - p[j + 1] - q[j + 1]) / dx \
+                - wall_friction(mdot[j], rho, nu, s.d, area)
             if history:
                 w = [getattr(s, name)[j] for name in history]
                 accelerating -= 16 * nu / s.d**2 * sum(w)

@@ -43,6 +43,16 @@
 #     +-0.5 A; the current within 0-2.5 A
 #   lines to the injectors: 1.2 mm rail throttles, 300 mm x 2.4 mm bore, 1.8 mm steel wall,
 #     15 cells (as on the single-injector bench)
+#   cell damping 0.05 on every pipe (the lines, the pump's and each injector's duct;
+#     NUMERICAL, not physics: the pipe's cell_damping, docs/equations.md D14): steady friction
+#     leaves the lines' cell modes (15-28 kHz) ringing for tens of ms after every injection
+#     (damping ratios ~1e-4), and the integrator follows them at ~1 step per us: one injector
+#     on its line from a constant rail took 80,792 steps a cycle, 10,268 of them in its event;
+#     with the damping 28,950, and the whole system 67,907 instead of 142,889. The damping
+#     moves the injected quantities by -0.27 ... +0.02 % and the rail mean by 0.003 MPa; one
+#     injection on the 15-cell line is 0.12 % lower with it, where the 15 cells themselves are
+#     0.55 % below a 60-cell line (34.98 / 35.15 / 35.17 mg at 15 / 30 / 60 cells; damped
+#     34.94 / 35.07 / 35.11 mg: it vanishes as the cells shrink)
 #   drive: pilot 0.3 ms, dwell 0.45 ms, main 0.7 ms (17 A peak for 0.25 ms, 11 A hold), every
 #     720 deg; the reference injector's shortest pilot at 140 MPa lies between 0.25 ms
 #     (nothing injected) and 0.3 ms (3.4 mm3 on the bench of models/solenoid_injector.yaml)
@@ -70,7 +80,8 @@ components:
               d_ball_out: 3 mm, lift_out: 0.3 mm, k_out: 2 kN/m, m_out: 0.2 g, l_feed: 3 mm,
               gap: 2 um, L_guide: 10 mm,
               inlet.ball.stop_delta: 0.5 um, outlet.ball.stop_delta: 0.5 um}
-  pump_line: {type: pipe, L: 150 mm, d: 3 mm, N: 5, wall_thickness: 2 mm, p0: "@p_rail"}
+  pump_line: {type: pipe, L: 150 mm, d: 3 mm, N: 5, wall_thickness: 2 mm, p0: "@p_rail",
+              cell_damping: 0.05}
   # --- rail, pressure control valve and its controller ------------------------------------
   rail:      {type: chamber, volume: 20 cm^3, p0: "@p_rail"}
   sensor:    {type: pressure_sensor}
@@ -85,36 +96,40 @@ components:
   limit:     {type: saturation, y_min: 0 A, y_max: 2.5 A}
   # --- four lines and injectors (cylinders 1-3-4-2 at 0, 180, 360, 540 deg) -----------------
   thr1:  {type: orifice, d: 1.2 mm, cd: 0.8}
-  line1: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail"}
+  line1: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail",
+          cell_damping: 0.05}
   inj1:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
-          p_back: "@cyl1.p", report: {driver: drv1}}
+          p_back: "@cyl1.p", duct_damping: 0.05, report: {driver: drv1}}
   drv1:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
           ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 0 deg,
           engine_speed: "@engine_speed", period: 720 degCA}
   gnd1:  {type: ground}
   cyl1:  {type: tank, p: 4 MPa}
   thr2:  {type: orifice, d: 1.2 mm, cd: 0.8}
-  line2: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail"}
+  line2: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail",
+          cell_damping: 0.05}
   inj2:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
-          p_back: "@cyl2.p", report: {driver: drv2}}
+          p_back: "@cyl2.p", duct_damping: 0.05, report: {driver: drv2}}
   drv2:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
           ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 540 deg,
           engine_speed: "@engine_speed", period: 720 degCA}
   gnd2:  {type: ground}
   cyl2:  {type: tank, p: 4 MPa}
   thr3:  {type: orifice, d: 1.2 mm, cd: 0.8}
-  line3: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail"}
+  line3: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail",
+          cell_damping: 0.05}
   inj3:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
-          p_back: "@cyl3.p", report: {driver: drv3}}
+          p_back: "@cyl3.p", duct_damping: 0.05, report: {driver: drv3}}
   drv3:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
           ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 180 deg,
           engine_speed: "@engine_speed", period: 720 degCA}
   gnd3:  {type: ground}
   cyl3:  {type: tank, p: 4 MPa}
   thr4:  {type: orifice, d: 1.2 mm, cd: 0.8}
-  line4: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail"}
+  line4: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail",
+          cell_damping: 0.05}
   inj4:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
-          p_back: "@cyl4.p", report: {driver: drv4}}
+          p_back: "@cyl4.p", duct_damping: 0.05, report: {driver: drv4}}
   drv4:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
           ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 360 deg,
           engine_speed: "@engine_speed", period: 720 degCA}

@@ -47,8 +47,11 @@ from .config import RunConfig
 
 FORMAT = "3"  # bumped when the layout of the libraries changes (3: a digest beside each)
 _O1 = ["-O1", "-fno-tree-dominator-opts", "-fno-thread-jumps"]
-#: residuals up to this size have their Jacobian compiled at -O1 (the module docstring says why)
-JACOBIAN_O1_MAX = 10000
+#: residuals up to this size have their Jacobian compiled at -O1 (the module docstring says
+#: why): the four-cylinder system (20,800 instructions) compiles its Jacobian in 16 s instead
+#: of 6 s, once, and evaluates it in 85 us instead of 203 us (its cycle 10 % sooner); the
+#: eight-injector variant (40,500) would take 57 s instead of 14 s
+JACOBIAN_O1_MAX = 25000
 FLAGS = ["-fPIC", "-ffp-contract=off", "-fno-math-errno"]
 #: below this many residual instructions a circuit starts in the virtual machine (its runs
 #: are short there, and so is its compile), and is compiled once its runs have taken

@@ -33,6 +33,7 @@ parameters:
   l_a: {default: 2.696 mm, description: "discharge hole A length (calibrated: [Table1-A])", min: 0}
   n_holes: {default: 7, description: nozzle holes, min: 1}
   d_hole: {default: 0.14 mm, description: nozzle hole diameter, min: 0}
+  duct_damping: {default: 0, description: "numerical viscosity of the duct's cells (pipe cell_damping; 0 none, as validated)", min: 0}
 ports:
   inlet: inlet.port       # high-pressure connection (hydraulic)
   return: r_t.b           # leakage and control flow back to the tank (hydraulic)
@@ -41,7 +42,8 @@ ports:
   n: valve.n              # solenoid - (electrical)
 components:
   inlet:   {type: chamber, volume: 150 mm^3, p0: "@p_start"}
-  duct:    {type: pipe, L: 80 mm, d: 2 mm, N: 5, wall_thickness: 5 mm, p0: "@p_start"}
+  duct:    {type: pipe, L: 80 mm, d: 2 mm, N: 5, wall_thickness: 5 mm, p0: "@p_start",
+            cell_damping: "@duct_damping"}
   gallery: {type: chamber, volume: 120 mm^3, p0: "@p_start"}
   z:       {type: cavitating_orifice, d: "@d_z", l: "@l_z", r_d: 0.22, K_I: 0.034}
   cv_z:    {type: chamber, volume: 10 mm^3, p0: "@p_start"}

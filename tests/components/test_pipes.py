@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from tests.conftest import run
+import injnet
+from tests.conftest import circuit, run
 
 RHO0, E_L, NU = 830.0, 1.5e9, 2.5e-6
 FLUID = f"fluid: {{model: constant, density: {RHO0}, bulk_modulus: {E_L}, viscosity: {NU}}}"
@@ -201,3 +202,73 @@ def test_unsteady_friction_leaves_steady_flow_to_hagen_poiseuille():
     assert res["line.mdot[2]"][-1] == pytest.approx(mdot, rel=0.01)
     assert np.ptp(res["line.mdot[2]"]) < 1e-9 * mdot  # the steady start is steady
     assert max(abs(res[f"line.w{i}[2]"][-1]) for i in range(1, 6)) < 1e-9 * mdot
+
+
+# --- cell damping: a numerical viscosity beta c0 dx of the finite volumes -----------------
+def closed_pipe_modes(n: int, beta: float, length: float = 1.0, d: float = 0.01):
+    """The modes of a pipe closed at both ends (constant fluid, rigid wall) at rest: each end
+    capped by a chamber of no volume to speak of (it merges with the end's half cell)."""
+    circuit_text = f"""
+    {FLUID}
+    components:
+      cap_a: {{type: chamber, volume: 1e-12 m^3, p0: 10 MPa}}
+      line: {{type: pipe, L: {length} m, d: {d} m, N: {n}, p0: 10 MPa, cell_damping: {beta}}}
+      cap_b: {{type: chamber, volume: 1e-12 m^3, p0: 10 MPa}}
+    connections: [[cap_a.port, line.a], [line.b, cap_b.port]]
+    """
+    return injnet.linearize(circuit(circuit_text)).modes
+
+
+def _decay(modes, frequency: float) -> float:
+    """The decay rate -Re(lambda) [1/s] of the oscillating mode nearest ``frequency``."""
+    mode = min((m for m in modes if m.oscillatory), key=lambda m: abs(m.frequency - frequency))
+    return -mode.eigenvalue.real
+
+
+@pytest.mark.parametrize("n", [20, 40])
+def test_cell_damping_damps_the_fundamental_as_a_viscosity_beta_c_dx(n):
+    """A viscosity nu_a damps a standing wave of wavenumber k at nu_a k^2 / 2; here
+    nu_a = beta c dx, so halving the cells halves it (it vanishes as the grid is refined).
+
+    The closed pipe's fundamental (k = pi / L, c / (2 L)) by the energy it loses: its flows
+    mdot_j ~ sin(k x_j+1/2) differ from cell to cell by 2 sin(k dx / 2) cos(k x_i), and the
+    viscous pressure acts on the N - 1 inner points only (none at the ends, which sit on the
+    ports' nodes), where cos^2 sums to N/2 - 1 instead of N/2: the decay added is
+    (2 beta c / dx) sin^2(k dx / 2) (1 - 2 / N). The laminar friction's own damping is the
+    same with and without (subtracted)."""
+    beta, length = 0.05, 1.0
+    c = math.sqrt(E_L / rho(10e6))
+    k, dx = math.pi / length, length / n
+    expected = 2 * beta * c / dx * math.sin(k * dx / 2) ** 2 * (1 - 2 / n)
+    f1 = c / (2 * length)
+    added = _decay(closed_pipe_modes(n, beta), f1) - _decay(closed_pipe_modes(n, 0.0), f1)
+    assert added == pytest.approx(expected, rel=0.01)
+    assert expected == pytest.approx(beta * c * dx * k**2 / 2 * (1 - 2 / n), rel=0.01)
+
+
+def test_cell_damping_damps_the_cell_mode_within_a_few_periods_and_leaves_steady_flow():
+    """The highest mode of a 10-cell line (alternate flows, about c / (pi dx)) decays at the
+    order of 2 beta c / dx, against the laminar friction's few per second without it; a steady
+    flow (no flow difference between cells) is untouched: Hagen-Poiseuille as before."""
+    n, beta, length = 10, 0.05, 1.0
+    c, dx = math.sqrt(E_L / rho(10e6)), length / n
+    damped, bare = closed_pipe_modes(n, beta), closed_pipe_modes(n, 0.0)
+    top = max((m for m in bare if m.oscillatory), key=lambda m: m.frequency).frequency
+    assert top == pytest.approx(2 * c / dx / (2 * math.pi), rel=0.05)  # the grid's cut-off
+    assert _decay(bare, top) < 10
+    assert 0.5 * 2 * beta * c / dx < _decay(damped, top) < 1.5 * 2 * beta * c / dx
+    d, dp = 1e-3, 1e4
+    mdot = math.pi * d**4 * dp / (128 * rho(1e6 + dp / 2) * NU * length) * rho(1e6 + dp / 2)
+    res = run(f"""
+    {FLUID}
+    components:
+      up:   {{type: pressure_source, p: {1e6 + dp} Pa}}
+      line: {{type: pipe, L: {length} m, d: {d} m, N: 4, p0: {1e6 + dp / 2} Pa,
+              cell_damping: {beta}}}
+      down: {{type: pressure_source, p: 1 MPa}}
+    connections:
+      - [up.port, line.a]
+      - [line.b, down.port]
+    simulation: {{initialize: steady}}
+    """, t_end=0.05, dt=1e-3)
+    assert res["line.mdot[2]"][-1] == pytest.approx(mdot, rel=0.01)
