@@ -77,7 +77,7 @@ class Pipe(Component):
     at the ends, on the ports' nodes; q vanishes in steady flow and only takes energy). A wave
     of wavenumber k_w then decays at (2 beta c0 / dx) sin^2(k_w dx / 2) more: the highest mode
     of the grid, which rings at about c/(pi dx) and which the continuous line does not have, at
-    2 beta c0 / dx (beta = 0.05 on 20 mm cells: 0.15 ms), a line's fundamental at about
+    2 beta c0 / dx (beta = 0.01 on 20 mm cells: in 0.8 ms), a line's fundamental at about
     beta c0 dx k_w^2 / 2 (a few per second), which vanishes as the cells shrink. Without it
     the cell modes of a steady-friction line decay over tens of milliseconds (damping ratios
     near 1e-4), and an integrator follows them long after the flow that excited them stopped.
@@ -112,7 +112,7 @@ class Pipe(Component):
     unsteady_friction = Parameter("1", "1: add Zielke's frequency-dependent (unsteady) "
                                   "friction", default=0.0, choices=(0.0, 1.0), structural=True)
     cell_damping = Parameter("1", "numerical viscosity beta c0 dx of the cells, beta (0: none; "
-                             "0.05 damps the cell modes in a few periods)", default=0.0, min=0,
+                             "0.01 damps the cell modes within a millisecond)", default=0.0, min=0,
                              max=1, structural=True)
     p = Unknown("Pa", "pressure at point k (0 at a, N at b)", nominal=1e7, start="p0",
                 indices="0..N")

@@ -183,7 +183,9 @@ def test_unsteady_friction_damps_oscillating_laminar_flow_as_the_exact_solution(
     assert alpha < 5 or abs(steady / exact.real - 1) > 0.4  # what steady friction would miss
 
 
-def test_unsteady_friction_leaves_steady_flow_to_hagen_poiseuille():
+def steady_laminar(option: str):
+    """A 1 m x 1 mm line of 4 cells with ``option`` between two pressures 0.1 bar apart,
+    started steady, and its Hagen-Poiseuille mass flow pi d^4 dp / (128 mu L) rho."""
     d, length, dp = 1e-3, 1.0, 1e4
     mu = rho(1e6 + dp / 2) * NU
     mdot = math.pi * d**4 * dp / (128 * mu * length) * rho(1e6 + dp / 2)
@@ -191,14 +193,18 @@ def test_unsteady_friction_leaves_steady_flow_to_hagen_poiseuille():
     {FLUID}
     components:
       up:   {{type: pressure_source, p: {1e6 + dp} Pa}}
-      line: {{type: pipe, L: {length} m, d: {d} m, N: 4, p0: {1e6 + dp / 2} Pa,
-              unsteady_friction: 1}}
+      line: {{type: pipe, L: {length} m, d: {d} m, N: 4, p0: {1e6 + dp / 2} Pa, {option}}}
       down: {{type: pressure_source, p: 1 MPa}}
     connections:
       - [up.port, line.a]
       - [line.b, down.port]
     simulation: {{initialize: steady}}
     """, t_end=0.05, dt=1e-3)
+    return res, mdot
+
+
+def test_unsteady_friction_leaves_steady_flow_to_hagen_poiseuille():
+    res, mdot = steady_laminar("unsteady_friction: 1")
     assert res["line.mdot[2]"][-1] == pytest.approx(mdot, rel=0.01)
     assert np.ptp(res["line.mdot[2]"]) < 1e-9 * mdot  # the steady start is steady
     assert max(abs(res[f"line.w{i}[2]"][-1]) for i in range(1, 6)) < 1e-9 * mdot
@@ -257,18 +263,5 @@ def test_cell_damping_damps_the_cell_mode_within_a_few_periods_and_leaves_steady
     assert top == pytest.approx(2 * c / dx / (2 * math.pi), rel=0.05)  # the grid's cut-off
     assert _decay(bare, top) < 10
     assert 0.5 * 2 * beta * c / dx < _decay(damped, top) < 1.5 * 2 * beta * c / dx
-    d, dp = 1e-3, 1e4
-    mdot = math.pi * d**4 * dp / (128 * rho(1e6 + dp / 2) * NU * length) * rho(1e6 + dp / 2)
-    res = run(f"""
-    {FLUID}
-    components:
-      up:   {{type: pressure_source, p: {1e6 + dp} Pa}}
-      line: {{type: pipe, L: {length} m, d: {d} m, N: 4, p0: {1e6 + dp / 2} Pa,
-              cell_damping: {beta}}}
-      down: {{type: pressure_source, p: 1 MPa}}
-    connections:
-      - [up.port, line.a]
-      - [line.b, down.port]
-    simulation: {{initialize: steady}}
-    """, t_end=0.05, dt=1e-3)
+    res, mdot = steady_laminar(f"cell_damping: {beta}")
     assert res["line.mdot[2]"][-1] == pytest.approx(mdot, rel=0.01)
