@@ -71,22 +71,24 @@ class Pipe(Component):
     c = c_l / sqrt(1 + K_p (E_l/E_p)(d/t)). Rigid wall when the thickness is left out.
     Single phase: not valid with cavitation.
 
-    With ``cell_damping`` beta > 0, a numerical viscosity nu_a = beta c0 dx (c0 the wave speed
-    at p0) damps the waves the cells cannot resolve: a viscous pressure q_k = beta c0
-    (mdot[k-1] - mdot[k]) / A at every inner point adds to p_k in the segments' momentum (q = 0
-    at the ends, on the ports' nodes; q vanishes in steady flow and only takes energy). A wave
-    of wavenumber k_w then decays at (2 beta c0 / dx) sin^2(k_w dx / 2) more: the highest mode
-    of the grid, which rings at about c/(pi dx) and which the continuous line does not have, at
-    2 beta c0 / dx (beta = 0.01 on 20 mm cells: in 0.8 ms), a line's fundamental at about
-    beta c0 dx k_w^2 / 2 (a few per second), which vanishes as the cells shrink. Without it
-    the cell modes of a steady-friction line decay over tens of milliseconds (damping ratios
-    near 1e-4), and an integrator follows them long after the flow that excited them stopped.
+    With ``cell_damping`` beta > 0, a numerical, scale-selective viscosity damps the waves the
+    cells cannot resolve: with d_k = mdot[k-1] - mdot[k] the flow difference that inner point k
+    stores (held flat beyond the first and last: the ends sit on the ports' nodes), a viscous
+    pressure q_k = -beta c0 (d_k-1 - 2 d_k + d_k+1) / (4 A) (c0 the wave speed at p0) adds to
+    p_k in the segments' momentum; it vanishes in steady flow and only takes energy. A wave of
+    wavenumber k_w then decays at (2 beta c0 / dx) sin^4(k_w dx / 2) more: the highest mode of
+    the grid, which rings at about c/(pi dx) and which the continuous line does not have, at
+    2 beta c0 / dx (beta = 0.1 on 20 mm cells: in 0.08 ms), a mode of ten cells a wavelength
+    at a hundredth of that, a line's fundamental at about beta c0 dx^3 k_w^4 / 8 (a
+    hyperviscosity beta c0 dx^3 / 4, which vanishes as dx^3). Without it the cell modes of a
+    steady-friction line decay over tens of milliseconds (damping ratios near 1e-4), and an
+    integrator follows them long after the flow that excited them stopped.
 
     Parameters: L [m] length, d [m] inner diameter, N [1] segments, wall_thickness [m]
     (optional), E_wall [Pa] Young's modulus (steel), poisson [1] Poisson ratio (steel),
     p0 [Pa] initial pressure, mdot0 [kg/s] initial mass flow a -> b in every segment,
     unsteady_friction [1] 1 to add Zielke's frequency-dependent friction (default 0),
-    cell_damping [1] beta of the numerical viscosity of the cells (default 0: none).
+    cell_damping [1] beta of the cells' numerical viscosity (default 0: none).
     Ports: a, b (hydraulic).
     Unknowns: p[k] [Pa] pressure at point k = 0..N (0 at a, N at b).
     States: m[k] [kg] mass of inner cell k = 1..N-1, mdot[j] [kg/s] mass flow of segment
@@ -111,9 +113,9 @@ class Pipe(Component):
     mdot0 = Parameter("kg/s", "initial mass flow a -> b", default=0.0)
     unsteady_friction = Parameter("1", "1: add Zielke's frequency-dependent (unsteady) "
                                   "friction", default=0.0, choices=(0.0, 1.0), structural=True)
-    cell_damping = Parameter("1", "numerical viscosity beta c0 dx of the cells, beta (0: none; "
-                             "0.01 damps the cell modes within a millisecond)", default=0.0, min=0,
-                             max=1, structural=True)
+    cell_damping = Parameter("1", "numerical viscosity beta c0 dx^3 / 4 of the cells, beta (0: "
+                             "none; 0.1 damps the cell modes in a tenth of a millisecond)",
+                             default=0.0, min=0, max=1, structural=True)
     p = Unknown("Pa", "pressure at point k (0 at a, N at b)", nominal=1e7, start="p0",
                 indices="0..N")
     m = State("kg", "fluid mass of inner cell k", nominal=0.0, indices="1..N-1")
@@ -165,11 +167,13 @@ class Pipe(Component):
             s.der.m[k] = mdot[k - 1] - mdot[k]
         history = ("w1", "w2", "w3", "w4", "w5") if s.unsteady_friction else ()
         q = [0] * (n + 1)  # the viscous pressures of the inner points (cell_damping)
-        if s.cell_damping and n > 1:
+        if s.cell_damping and n > 2:
             # c0^2 = 1 / (rho (1/E + wall compliance)) at p0: D15's wave speed
             c0 = 1 / ca.sqrt(fluid.rho(s.p0) * (1 / fluid.E(s.p0) + compliance))
+            stored = [mdot[k - 1] - mdot[k] for k in range(1, n)]
+            d = [stored[0], *stored, stored[-1]]  # d[k] for k = 0..n, held flat at the ends
             for k in range(1, n):
-                q[k] = s.cell_damping * c0 * (mdot[k - 1] - mdot[k]) / area
+                q[k] = -s.cell_damping * c0 * (d[k - 1] - 2 * d[k] + d[k + 1]) / (4 * area)
         for j in range(n):
             p_mean = (p[j] + p[j + 1]) / 2
             rho, nu = fluid.rho(p_mean), fluid.nu(p_mean)

@@ -43,7 +43,7 @@
 #     +-0.5 A; the current within 0-2.5 A
 #   lines to the injectors: 1.2 mm rail throttles, 300 mm x 2.4 mm bore, 1.8 mm steel wall,
 #     15 cells (as on the single-injector bench)
-#   cell damping 0.01 on every pipe (the lines, the pump's and each injector's duct;
+#   cell damping 0.1 on every pipe (the lines, the pump's and each injector's duct;
 #     NUMERICAL, not physics: the pipe's cell_damping, docs/equations.md D14): steady friction
 #     leaves the lines' cell modes (15-28 kHz) ringing for tens of ms after every injection
 #     (damping ratios ~1e-4), and the integrator follows them at ~1 step per us. One injector
@@ -51,12 +51,13 @@
 #     of one injection on the 15-cell line against a 60-cell line without damping, at 100 /
 #     140 / 160 MPa:
 #       beta 0:     80,792 steps   -0.38 / -0.55 / -0.28 %
-#       beta 0.01:  42,753 steps   -0.52 / -0.57 / -0.41 %   <- chosen
-#       beta 0.02:  37,084 steps   -0.65 / -0.59 / -0.53 %
-#       beta 0.05:  28,721 steps   -1.02 / -0.67 / -0.83 %
-#     0.01 halves an idle injector's steps for about 0.1 % of quantity; the damping also
-#     reaches the resolved 3-7 kHz line modes (2 beta c / dx sin^2(k dx / 2)), which is what
-#     costs the quantity, and it vanishes as the cells shrink
+#       beta 0.05:  37,595 steps   -0.41 / -0.54 / -0.36 %
+#       beta 0.1:   33,524 steps   -0.43 / -0.52 / -0.42 %   <- chosen
+#       beta 0.2:   30,770 steps   -0.47 / -0.49 / -0.52 %
+#     0.1 takes 60 % of an idle injector's steps away for at most 0.14 % of quantity (the
+#     damping is scale-selective, (2 beta c / dx) sin^4(k dx / 2): the resolved 3-7 kHz line
+#     modes keep most of theirs; the second-difference form tried first, sin^2, cost 0.13 %
+#     at beta 0.01 for 42,753 steps and 0.6 % at 0.05); it vanishes as the cells shrink
 #   drive: pilot 0.3 ms, dwell 0.45 ms, main 0.7 ms (17 A peak for 0.25 ms, 11 A hold), every
 #     720 deg; the reference injector's shortest pilot at 140 MPa lies between 0.25 ms
 #     (nothing injected) and 0.3 ms (3.4 mm3 on the bench of models/solenoid_injector.yaml)
@@ -85,7 +86,7 @@ components:
               gap: 2 um, L_guide: 10 mm,
               inlet.ball.stop_delta: 0.5 um, outlet.ball.stop_delta: 0.5 um}
   pump_line: {type: pipe, L: 150 mm, d: 3 mm, N: 5, wall_thickness: 2 mm, p0: "@p_rail",
-              cell_damping: 0.01}
+              cell_damping: 0.1}
   # --- rail, pressure control valve and its controller ------------------------------------
   rail:      {type: chamber, volume: 20 cm^3, p0: "@p_rail"}
   sensor:    {type: pressure_sensor}
@@ -101,9 +102,9 @@ components:
   # --- four lines and injectors (cylinders 1-3-4-2 at 0, 180, 360, 540 deg) -----------------
   thr1:  {type: orifice, d: 1.2 mm, cd: 0.8}
   line1: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail",
-          cell_damping: 0.01}
+          cell_damping: 0.1}
   inj1:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
-          p_back: "@cyl1.p", duct_damping: 0.01, report: {driver: drv1}}
+          p_back: "@cyl1.p", duct_damping: 0.1, report: {driver: drv1}}
   drv1:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
           ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 0 deg,
           engine_speed: "@engine_speed", period: 720 degCA}
@@ -111,9 +112,9 @@ components:
   cyl1:  {type: tank, p: 4 MPa}
   thr2:  {type: orifice, d: 1.2 mm, cd: 0.8}
   line2: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail",
-          cell_damping: 0.01}
+          cell_damping: 0.1}
   inj2:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
-          p_back: "@cyl2.p", duct_damping: 0.01, report: {driver: drv2}}
+          p_back: "@cyl2.p", duct_damping: 0.1, report: {driver: drv2}}
   drv2:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
           ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 540 deg,
           engine_speed: "@engine_speed", period: 720 degCA}
@@ -121,9 +122,9 @@ components:
   cyl2:  {type: tank, p: 4 MPa}
   thr3:  {type: orifice, d: 1.2 mm, cd: 0.8}
   line3: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail",
-          cell_damping: 0.01}
+          cell_damping: 0.1}
   inj3:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
-          p_back: "@cyl3.p", duct_damping: 0.01, report: {driver: drv3}}
+          p_back: "@cyl3.p", duct_damping: 0.1, report: {driver: drv3}}
   drv3:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
           ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 180 deg,
           engine_speed: "@engine_speed", period: 720 degCA}
@@ -131,9 +132,9 @@ components:
   cyl3:  {type: tank, p: 4 MPa}
   thr4:  {type: orifice, d: 1.2 mm, cd: 0.8}
   line4: {type: pipe, L: 300 mm, d: 2.4 mm, N: 15, wall_thickness: 1.8 mm, p0: "@p_rail",
-          cell_damping: 0.01}
+          cell_damping: 0.1}
   inj4:  {type: subcircuit, file: parts/solenoid_injector.yaml, p_start: "@p_rail",
-          p_back: "@cyl4.p", duct_damping: 0.01, report: {driver: drv4}}
+          p_back: "@cyl4.p", duct_damping: 0.1, report: {driver: drv4}}
   drv4:  {type: peak_and_hold, i_peak: 17 A, t_peak: 0.25 ms, i_hold: 11 A, ET: "@ET",
           ET_pilot: "@ET_pilot", dwell: "@dwell", t_start: 2 ms, crank_angle: 360 deg,
           engine_speed: "@engine_speed", period: 720 degCA}

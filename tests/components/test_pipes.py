@@ -210,7 +210,7 @@ def test_unsteady_friction_leaves_steady_flow_to_hagen_poiseuille():
     assert max(abs(res[f"line.w{i}[2]"][-1]) for i in range(1, 6)) < 1e-9 * mdot
 
 
-# --- cell damping: a numerical viscosity beta c0 dx of the finite volumes -----------------
+# --- cell damping: a scale-selective numerical viscosity of the finite volumes ------------
 def closed_pipe_modes(n: int, beta: float, length: float = 1.0, d: float = 0.01):
     """The modes of a pipe closed at both ends (constant fluid, rigid wall) at rest: each end
     capped by a chamber of no volume to speak of (it merges with the end's half cell)."""
@@ -232,31 +232,34 @@ def _decay(modes, frequency: float) -> float:
 
 
 @pytest.mark.parametrize("n", [20, 40])
-def test_cell_damping_damps_the_fundamental_as_a_viscosity_beta_c_dx(n):
-    """A viscosity nu_a damps a standing wave of wavenumber k at nu_a k^2 / 2; here
-    nu_a = beta c dx, so halving the cells halves it (it vanishes as the grid is refined).
-
-    The closed pipe's fundamental (k = pi / L, c / (2 L)) by the energy it loses: its flows
-    mdot_j ~ sin(k x_j+1/2) differ from cell to cell by 2 sin(k dx / 2) cos(k x_i), and the
-    viscous pressure acts on the N - 1 inner points only (none at the ends, which sit on the
-    ports' nodes), where cos^2 sums to N/2 - 1 instead of N/2: the decay added is
-    (2 beta c / dx) sin^2(k dx / 2) (1 - 2 / N). The laminar friction's own damping is the
-    same with and without (subtracted)."""
-    beta, length = 0.05, 1.0
-    c = math.sqrt(E_L / rho(10e6))
-    k, dx = math.pi / length, length / n
-    expected = 2 * beta * c / dx * math.sin(k * dx / 2) ** 2 * (1 - 2 / n)
-    f1 = c / (2 * length)
-    added = _decay(closed_pipe_modes(n, beta), f1) - _decay(closed_pipe_modes(n, 0.0), f1)
-    assert added == pytest.approx(expected, rel=0.01)
-    assert expected == pytest.approx(beta * c * dx * k**2 / 2 * (1 - 2 / n), rel=0.01)
+def test_cell_damping_damps_each_mode_as_its_energy_balance_says(n):
+    """The closed pipe's mode m (flows mdot_j ~ sin(theta (j + 1/2)), theta = m pi / N, at
+    (2 c / dx) sin(theta / 2)) loses, per the energy balance, sum_k q_k d_k over the inner
+    points against the energy sum_j mdot_j^2 = N / 2 it holds. Its flow differences d_k go as
+    cos(k theta), their differences d_k+1 - d_k as sin((k + 1/2) theta), and the viscous
+    pressure's quadratic form is beta c0 / (4 A) sum_(k=1..N-2) (d_k+1 - d_k)^2 (held flat at
+    the ends: no term beyond them), where sin^2 sums to N/2 - 2 sin^2(theta/2): the decay added
+    is (2 beta c / dx) sin^4(theta / 2) (1 - 4 sin^2(theta / 2) / N). For the fundamental that is
+    beta c dx^3 k^4 / 8 to leading order: it falls as dx^3 as the cells shrink. The laminar
+    friction's own damping is the same with and without (subtracted)."""
+    beta, length = 0.1, 1.0
+    c, dx = math.sqrt(E_L / rho(10e6)), length / n
+    damped, bare = closed_pipe_modes(n, beta), closed_pipe_modes(n, 0.0)
+    for m in (1, n // 2):
+        theta = m * math.pi / n
+        f_m = 2 * c / dx * math.sin(theta / 2) / (2 * math.pi)
+        expected = 2 * beta * c / dx * math.sin(theta / 2) ** 4 * (1 - 4 * math.sin(theta / 2) ** 2 / n)
+        assert _decay(damped, f_m) - _decay(bare, f_m) == pytest.approx(expected, rel=0.005), m
+    k = math.pi / length
+    assert 2 * beta * c / dx * math.sin(k * dx / 2) ** 4 == pytest.approx(beta * c * dx**3 * k**4 / 8,
+                                                                          rel=0.01)
 
 
 def test_cell_damping_damps_the_cell_mode_within_a_few_periods_and_leaves_steady_flow():
     """The highest mode of a 10-cell line (alternate flows, about c / (pi dx)) decays at the
     order of 2 beta c / dx, against the laminar friction's few per second without it; a steady
     flow (no flow difference between cells) is untouched: Hagen-Poiseuille as before."""
-    n, beta, length = 10, 0.05, 1.0
+    n, beta, length = 10, 0.1, 1.0
     c, dx = math.sqrt(E_L / rho(10e6)), length / n
     damped, bare = closed_pipe_modes(n, beta), closed_pipe_modes(n, 0.0)
     top = max((m for m in bare if m.oscillatory), key=lambda m: m.frequency).frequency
