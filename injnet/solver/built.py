@@ -26,10 +26,8 @@ from __future__ import annotations
 
 import functools
 import logging
-import os
 import pickle
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -91,11 +89,8 @@ def _rebased(found: Model, circuit: Circuit) -> Model:
 
 def _store(built: Model, folder: Path, name: str, log: logging.Logger) -> None:
     try:
-        handle, temporary = tempfile.mkstemp(prefix=name, suffix=cache.PARTIAL_SUFFIX,
-                                             dir=folder)
-        with os.fdopen(handle, "wb") as file, ca.global_pickle_context():
+        with cache.keep(folder, name, cache.MODEL_SUFFIX) as file, ca.global_pickle_context():
             pickle.dump(built, file, protocol=pickle.HIGHEST_PROTOCOL)
-        cache.install(Path(temporary), folder, name, cache.MODEL_SUFFIX)
     except (OSError, RuntimeError, pickle.PicklingError) as err:
         log.warning("the model %s is not kept (%s)", built.name, type(err).__name__)
 

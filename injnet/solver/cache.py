@@ -36,6 +36,7 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from pathlib import Path
+from typing import BinaryIO
 
 import filelock
 
@@ -206,6 +207,17 @@ def install(built: Path, folder: Path, name: str, suffix: str = SUFFIX) -> Path:
     os.replace(digest, _digest_of(target))
     os.replace(built, target)
     return target
+
+
+@contextmanager
+def keep(folder: Path, name: str, suffix: str) -> Iterator[BinaryIO]:
+    """A file to write what is kept under key ``name`` with ``suffix`` (a built model, a start)
+    into: written under a temporary name in ``folder`` and put in place with its digest
+    (``install``) once the block ends without an error."""
+    handle, temporary = tempfile.mkstemp(prefix=name, suffix=PARTIAL_SUFFIX, dir=folder)
+    with os.fdopen(handle, "wb") as file:
+        yield file
+    install(Path(temporary), folder, name, suffix)
 
 
 def entries(folder: Path, suffix: str = SUFFIX) -> list[Path]:

@@ -17,9 +17,9 @@ configuration's logger.
 
 from __future__ import annotations
 
+import functools
 import logging
-import os
-import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
@@ -37,13 +37,21 @@ SUFFIX = cache.START_SUFFIX
 class KeptStarts:
     """The starts of one model in one mode: ``get`` and ``put`` a tuple of arrays by the
     solve's key (``_FrozenInputs.key``), the ``size`` most recent in memory; with a
-    ``folder``, every one on disk too, under names that begin with ``prefix`` (``on_disk``)."""
+    ``folder``, every one on disk too, under names hashed with what ``prefix()`` returns
+    (``on_disk``)."""
 
-    def __init__(self, size: int, folder: Path | None = None, prefix: str = "",
+    def __init__(self, size: int, folder: Path | None = None,
+                 prefix: Callable[[], str] | None = None,
                  log: logging.Logger | None = None) -> None:
         self._memory: Recent[bytes, tuple[np.ndarray, ...]] = Recent(size)
-        self._folder, self._prefix = folder, prefix
+        self._folder, self._prefix_of = folder, prefix
         self._log = log or logging.getLogger("injnet")
+
+    @functools.cached_property
+    def _prefix(self) -> str:
+        """The start of every name, worked out when a start is first looked for on disk (a
+        mode that never solves never hashes the model)."""
+        return self._prefix_of() if self._prefix_of is not None else ""
 
     def get(self, key: bytes) -> tuple[np.ndarray, ...] | None:
         found = self._memory.get(key)
@@ -75,11 +83,8 @@ class KeptStarts:
 
     def _write(self, name: str, arrays: tuple[np.ndarray, ...]) -> None:
         try:
-            handle, temporary = tempfile.mkstemp(prefix=name, suffix=cache.PARTIAL_SUFFIX,
-                                                 dir=self._folder)
-            with os.fdopen(handle, "wb") as file:
+            with cache.keep(self._folder, name, SUFFIX) as file:
                 np.savez(file, *arrays)
-            cache.install(Path(temporary), self._folder, name, SUFFIX)
         except OSError as err:
             self._log.warning("the start is not kept on disk (%s)", type(err).__name__)
 
@@ -87,6 +92,6 @@ class KeptStarts:
 def on_disk(dae: ScaledDae, mode: str, size: int, folder: Path, log: logging.Logger
             ) -> KeptStarts:
     """The starts of ``dae`` in ``mode``, kept in the cache ``folder`` (a usable one)."""
-    prefix = cache.key(FORMAT, mode, ca.__version__, np.__version__, code_digest(),
-                       *dae.identity())
-    return KeptStarts(size, folder, prefix, log)
+    return KeptStarts(size, folder, lambda: cache.key(FORMAT, mode, ca.__version__,
+                                                      np.__version__, code_digest(),
+                                                      *dae.identity()), log)
